@@ -1,15 +1,16 @@
 # Quick start: `make run` (the default scene) and `make test`. Both install the system
-# libraries they need (libhdf5, libnetcdf) on a fresh Debian machine first.
+# libraries they need (libhdf5, libnetcdf, the DejaVu font for figures) on a fresh Debian
+# machine first.
 CARGO ?= cargo
 OUT ?= out
 
 .PHONY: deps run test verify-quick verify-full bench check clean
 
 deps:
-	@if ! { pkg-config --exists hdf5 && pkg-config --exists netcdf; } 2>/dev/null; then \
-	  echo "installing libhdf5-dev libnetcdf-dev"; \
+	@if ! { pkg-config --exists hdf5 && pkg-config --exists netcdf && [ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]; } 2>/dev/null; then \
+	  echo "installing libhdf5-dev libnetcdf-dev fonts-dejavu-core"; \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
-	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq --no-install-recommends libhdf5-dev libnetcdf-dev pkg-config; \
+	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq --no-install-recommends libhdf5-dev libnetcdf-dev fonts-dejavu-core pkg-config; \
 	fi
 
 run: deps

@@ -1,4 +1,4 @@
-//! Command line: `sphflume run | check | verify`.
+//! Command line: `sphflume run | check | verify | analyze | interpolate | compare`.
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -61,6 +61,71 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Offline analysis of stored snapshots: `sphflume analyze ANALYSIS.toml`.
+    Analyze {
+        /// Analysis file (TOML with [input] and [analysis]).
+        file: PathBuf,
+        /// Particle file, overriding `input.path`.
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Output directory, overriding `out`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Interpolate one particle frame onto a grid and write NetCDF (and VTK).
+    Interpolate {
+        /// Particle file: sphflume `particles.h5`, CSV (x, z, u, w[, mass, rho, h]) or `.vtu`.
+        #[arg(long)]
+        input: PathBuf,
+        /// Grid `x0,x1,dx,z0,z1,dz` (m).
+        #[arg(long)]
+        grid: String,
+        /// Output NetCDF file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Also write the grid as VTK image data.
+        #[arg(long)]
+        vtk: Option<PathBuf>,
+        /// Particle spacing Σ (m): volume where mass/rho are missing, and h = hdx·Σ.
+        #[arg(long)]
+        spacing: Option<f64>,
+        /// h/Σ (default: the snapshot's scene, else 1.5).
+        #[arg(long)]
+        hdx: Option<f64>,
+        /// shepard or first-order.
+        #[arg(long, default_value = "shepard")]
+        method: String,
+        /// auto, cells or kiddo.
+        #[arg(long, default_value = "auto")]
+        backend: String,
+        /// Frame of a multi-frame file (default: the last).
+        #[arg(long)]
+        frame: Option<usize>,
+        /// CSV column mapping, e.g. `x=Pos.x,z=Pos.z,u=Vel.x,w=Vel.z`.
+        #[arg(long)]
+        columns: Option<String>,
+        /// Nodes with coverage below this are dry (NaN).
+        #[arg(long, default_value_t = 0.1)]
+        coverage_min: f64,
+        /// Print a JSON line with read, tree-build, query and write times.
+        #[arg(long)]
+        timings: bool,
+    },
+    /// Willmott index (and RMSE, bias) of a model series against measurements.
+    Compare {
+        /// Model CSV: abscissa (t, x or z) then value, with a header.
+        #[arg(long)]
+        model: PathBuf,
+        /// Measured CSV, same layout; the model is interpolated at its abscissae.
+        #[arg(long)]
+        measured: PathBuf,
+        /// Value column name (default: the second column).
+        #[arg(long)]
+        column: Option<String>,
+        /// Denominator mean: measured (Willmott 1981) or pooled.
+        #[arg(long, default_value = "measured")]
+        variant: String,
+    },
 }
 
 /// Error kinds mapped to exit codes by `main`.
@@ -86,6 +151,52 @@ pub fn run(cli: Cli) -> Result<()> {
             print!("{}", r.to_toml());
             Ok(())
         }
+        Command::Analyze { file, input, out } => {
+            let summary =
+                sphflume::analysis::driver::analyze_file(&file, input.as_deref(), out.as_deref())
+                    .map_err(|e| {
+                    if e.is_input() {
+                        anyhow::Error::new(CliError::Input(anyhow::Error::new(e)))
+                    } else {
+                        anyhow::Error::new(e)
+                    }
+                })?;
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+            Ok(())
+        }
+        Command::Interpolate {
+            input,
+            grid,
+            out,
+            vtk,
+            spacing,
+            hdx,
+            method,
+            backend,
+            frame,
+            columns,
+            coverage_min,
+            timings,
+        } => crate::cli_analysis::interpolate(crate::cli_analysis::InterpolateArgs {
+            input,
+            grid,
+            out,
+            vtk,
+            spacing,
+            hdx,
+            method,
+            backend,
+            frame,
+            columns,
+            coverage_min,
+            timings,
+        }),
+        Command::Compare {
+            model,
+            measured,
+            column,
+            variant,
+        } => crate::cli_analysis::compare(&model, &measured, column.as_deref(), &variant),
         Command::Verify {
             tier,
             case,
@@ -180,6 +291,12 @@ fn run_scene(path: Option<&Path>, out: &Path, sets: &[String], quiet: bool) -> R
         sinks.push(Box::new(
             sphflume::output::VtuSeries::create(out, &scene_toml)
                 .with_context(|| format!("creating {}/vtk", out.display()))?,
+        ));
+    }
+    if let Some(spec) = &resolved.scene.analysis {
+        sinks.push(Box::new(
+            sphflume::analysis::driver::OnlineAnalysis::new(&resolved, spec, &out.join("analysis"))
+                .map_err(|e| CliError::Input(anyhow::anyhow!("{}: {e}", resolved.source)))?,
         ));
     }
     let mut refs: Vec<&mut dyn FrameSink> = sinks

@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 #![deny(bare_trait_objects)]
 
+pub mod analysis;
 pub mod boundary;
 pub mod integrator;
 pub mod kernel;

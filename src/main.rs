@@ -1,6 +1,7 @@
 //! The `sphflume` binary: parse, set up logging, run, map errors to exit codes
 //! (2: bad input, 1: failed run).
 mod cli;
+mod cli_analysis;
 
 use clap::Parser;
 use tracing_subscriber::EnvFilter;

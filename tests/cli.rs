@@ -94,3 +94,156 @@ fn test_version_names_the_git_revision() {
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(s.starts_with("sphflume 0.1.0 ("), "{s}");
 }
+
+/// `interpolate`, `compare` and `analyze` from the command line: outputs written, bad input
+/// refused with exit code 2 and a message naming the argument and its allowed range.
+#[test]
+fn test_analysis_commands_and_their_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let csv = d.join("p.csv");
+    let mut text = String::from("x,z,u,w\n");
+    for j in 0..20 {
+        for i in 0..20 {
+            text += &format!(
+                "{},{},{},0\n",
+                0.05 * i as f64 + 0.025,
+                0.05 * j as f64 + 0.025,
+                0.05 * j as f64
+            );
+        }
+    }
+    std::fs::write(&csv, text).unwrap();
+    let ok = sphflume()
+        .args(["-q", "interpolate", "--input"])
+        .arg(&csv)
+        .args([
+            "--grid",
+            "0,1,0.05,0,1.2,0.05",
+            "--spacing",
+            "0.05",
+            "--method",
+            "first-order",
+            "--timings",
+            "--out",
+        ])
+        .arg(d.join("g.nc"))
+        .arg("--vtk")
+        .arg(d.join("g.vti"))
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let line = String::from_utf8_lossy(&ok.stdout);
+    let j: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    assert_eq!(j["particles"], 400);
+    assert!(j["query_s"].as_f64().unwrap() >= 0.0 && j["tree_build_s"].is_number());
+    assert!(d.join("g.nc").exists() && d.join("g.vti").exists());
+    for (args, needle) in [
+        (vec!["--grid", "0,1,0.05"], "expected six numbers"),
+        (vec!["--grid", "1,0,0.05,0,1,0.05"], "x1 > x0"),
+        (
+            vec!["--grid", "0,1,0.05,0,1,0.05", "--method", "cubic"],
+            "allowed shepard, first-order",
+        ),
+        (
+            vec!["--grid", "0,1,0.05,0,1,0.05", "--hdx", "0.5"],
+            "[1.0, 4.0]",
+        ),
+    ] {
+        let out = sphflume()
+            .args(["-q", "interpolate", "--input"])
+            .arg(&csv)
+            .args(["--spacing", "0.05", "--out"])
+            .arg(d.join("bad.nc"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!d.join("bad.nc").exists());
+    }
+    // Without --spacing a CSV without mass/rho cannot give volumes: the message says so.
+    let out = sphflume()
+        .args([
+            "-q",
+            "interpolate",
+            "--grid",
+            "0,1,0.05,0,1,0.05",
+            "--input",
+        ])
+        .arg(&csv)
+        .arg("--out")
+        .arg(d.join("bad.nc"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--spacing"));
+
+    // compare: a model series against measurements on other abscissae.
+    std::fs::write(d.join("m.csv"), "t,u\n0,0\n1,1\n2,2\n").unwrap();
+    std::fs::write(d.join("o.csv"), "t,u\n0.5,0.5\n1.5,1.6\n").unwrap();
+    let out = sphflume()
+        .args(["-q", "compare", "--model"])
+        .arg(d.join("m.csv"))
+        .arg("--measured")
+        .arg(d.join("o.csv"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+    // P = [0.5, 1.5], O = [0.5, 1.6], Ō = 1.05: num = 0.01, den = (0.55+0.55)² + (0.45+0.55)² = 2.21.
+    assert!(
+        (j["willmott"].as_f64().unwrap() - (1.0 - 0.01 / 2.21)).abs() < 1e-12,
+        "{j}"
+    );
+    std::fs::write(d.join("bad.csv"), "t,u\n0,x\n").unwrap();
+    let out = sphflume()
+        .args(["-q", "compare", "--model"])
+        .arg(d.join("bad.csv"))
+        .arg("--measured")
+        .arg(d.join("o.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line 2, column 'u'"));
+
+    // analyze: an out-of-range analysis file is refused before anything is written.
+    let a = d.join("a.toml");
+    std::fs::write(&a, "[input]\npath = \"p.csv\"\nspacing = 0.05\n[analysis]\ncoverage_min = 2.0\n[[analysis.grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [1.0, 0.0]\n").unwrap();
+    let out = sphflume().args(["-q", "analyze"]).arg(&a).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("analysis.coverage_min = 2: allowed (0, 1)")
+            && err.contains("analysis.grids[0].z"),
+        "{err}"
+    );
+    // A grid that misses the particles is bad input too.
+    std::fs::write(&a, "[input]\npath = \"p.csv\"\nspacing = 0.05\n[analysis]\n[[analysis.grids]]\nname = \"far\"\nx = [5.0, 6.0]\nz = [0.0, 1.0]\n").unwrap();
+    let out = sphflume().args(["-q", "analyze"]).arg(&a).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("'far'") && err.contains("holds no particle"),
+        "{err}"
+    );
+    // A good one writes its outputs.
+    std::fs::write(&a, "out = \"an\"\n[input]\npath = \"p.csv\"\nspacing = 0.05\n[analysis]\nmethod = \"first-order\"\n[[analysis.grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [0.0, 1.2]\n").unwrap();
+    let out = sphflume().args(["-q", "analyze"]).arg(&a).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(d.join("an/grid_g.nc").exists() && d.join("an/summary.json").exists());
+}

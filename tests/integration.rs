@@ -1,5 +1,7 @@
 //! Integration tests: one test crate, one module per topic (the splashsurf/nalgebra layout).
 mod integration {
+    mod analysis;
+    mod analysis_pipeline;
     mod common;
     mod neighbours;
     mod operators;

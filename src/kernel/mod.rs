@@ -29,6 +29,13 @@ macro_rules! radial_kernel {
                 }
             }
         }
+
+        impl $crate::kernel::Scaled for $name {
+            #[inline(always)]
+            fn with_h(h: Real) -> Self {
+                Self::new(h)
+            }
+        }
     };
 }
 
@@ -50,6 +57,12 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn w_and_dwdr_over_r(&self, r: Real) -> (Real, Real) {
         (self.w(r), self.dwdr_over_r(r))
     }
+}
+
+/// Kernels that can be rebuilt for another smoothing length (per-particle h in the analysis).
+pub trait Scaled: Kernel {
+    /// The same kernel with smoothing length `h`.
+    fn with_h(h: Real) -> Self;
 }
 
 /// Kernel choice in scene files.

@@ -1,9 +1,15 @@
 //! Run outputs beside the snapshots: VTK particle frames with a `.pvd` collection for
-//! ParaView, and the per-frame diagnostics table.
+//! ParaView, the per-frame diagnostics table, and the analysis stage's NetCDF, VTK image
+//! data and figures.
 
 mod diagnostics;
+pub mod figures;
 #[cfg(feature = "vtk")]
-mod vtk;
+pub mod grid_vtk;
+#[cfg(feature = "netcdf")]
+pub mod netcdf;
+#[cfg(feature = "vtk")]
+pub mod vtk;
 
 pub use diagnostics::DiagnosticsCsv;
 #[cfg(feature = "vtk")]

@@ -1,3 +1,4 @@
+//! Particle frames as VTK XML unstructured grids (`.vtu`) with a `.pvd` collection.
 use super::write_atomic;
 use crate::snapshot::{part_path, Frame};
 use crate::solver::{FrameSink, Simulation};
@@ -93,21 +94,25 @@ impl VtuSeries {
     }
 
     fn write_pvd(&self) -> Result<(), String> {
-        let mut s = String::from("<?xml version=\"1.0\"?>\n");
-        s += &format!(
-            "<!-- sphflume {}\n{}\n-->\n",
-            crate::VERSION,
-            self.scene_comment
-        );
-        s += "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
-        for (t, file) in &self.entries {
-            s += &format!(
-                "    <DataSet timestep=\"{t:.9}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
-            );
-        }
-        s += "  </Collection>\n</VTKFile>\n";
-        write_atomic(&self.pvd, s.as_bytes()).map_err(|e| format!("{}: {e}", self.pvd.display()))
+        write_pvd(&self.pvd, &self.entries, &self.scene_comment)
     }
+}
+
+/// Write a ParaView collection (`.pvd`) listing `(time, relative file)` entries; `comment`
+/// (the resolved scene) goes into an XML comment. Rewritten atomically each time.
+pub fn write_pvd(pvd: &Path, entries: &[(f64, String)], comment: &str) -> Result<(), String> {
+    let mut s = String::from("<?xml version=\"1.0\"?>\n");
+    s += &format!(
+        "<!-- sphflume {}\n{}\n-->\n",
+        crate::VERSION,
+        comment.replace("--", "- -")
+    );
+    s += "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
+    for (t, file) in entries {
+        s += &format!("    <DataSet timestep=\"{t:.9}\" group=\"\" part=\"0\" file=\"{file}\"/>\n");
+    }
+    s += "  </Collection>\n</VTKFile>\n";
+    write_atomic(pvd, s.as_bytes()).map_err(|e| format!("{}: {e}", pvd.display()))
 }
 
 impl FrameSink for VtuSeries {

@@ -31,6 +31,8 @@ pub struct Scene {
     /// `[guard]`: limits that stop an unstable run.
     #[serde(default)]
     pub guard: Guard,
+    /// `[analysis]`: online Eulerian analysis inside the run (see `docs/analysis_schema.md`).
+    pub analysis: Option<crate::analysis::spec::AnalysisSpec>,
 }
 
 /// `[scene]`

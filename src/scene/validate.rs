@@ -233,6 +233,9 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
             ),
         );
     }
+    if let Some(a) = &s.analysis {
+        c.0.extend(a.problems("analysis", f.spacing));
+    }
     if !c.0.is_empty() {
         return Err(c.0);
     }

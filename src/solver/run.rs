@@ -6,8 +6,13 @@ use std::time::Instant;
 
 /// Something that receives frames (snapshot writers, VTK, diagnostics, online analysis).
 pub trait FrameSink {
-    /// Called at t = 0 and then every `output.interval`.
+    /// Called at t = 0 and then every `output.interval` (or [`FrameSink::interval`]).
     fn frame(&mut self, sim: &Simulation) -> Result<(), String>;
+    /// A sampling interval of the sink's own (s): it then gets frames at t = 0 and every
+    /// interval, but not the extra final frame. Default: `None` (the output schedule).
+    fn interval(&self) -> Option<Real> {
+        None
+    }
     /// Called after every step (cheap sinks only). Default: nothing.
     fn step(&mut self, _sim: &Simulation) -> Result<(), String> {
         Ok(())
@@ -47,23 +52,33 @@ pub fn run(
     let started = Instant::now();
     let step0 = sim.step;
     let mut frames = 0u64;
-    let mut next_frame = (sim.t / interval).floor() * interval + interval;
+    // Each sink's own schedule: the output interval unless it asks for another.
+    let intervals: Vec<(Real, bool)> = sinks
+        .iter()
+        .map(|s| s.interval().map_or((interval, true), |i| (i, false)))
+        .collect();
+    let mut next: Vec<Real> = intervals
+        .iter()
+        .map(|(i, _)| (sim.t / i).floor() * i + i)
+        .collect();
     let emit = |sim: &mut Simulation,
                 sinks: &mut [&mut dyn FrameSink],
-                frames: &mut u64|
+                due: &dyn Fn(usize) -> bool|
      -> Result<(), SolverError> {
         let t0 = Instant::now();
-        for s in sinks.iter_mut() {
-            s.frame(sim).map_err(SolverError::Output)?;
+        for (k, s) in sinks.iter_mut().enumerate() {
+            if due(k) {
+                s.frame(sim).map_err(SolverError::Output)?;
+            }
         }
         sim.counters.time[8] += t0.elapsed();
-        *frames += 1;
         Ok(())
     };
     let result = (|| {
         sim.check()?;
         if sim.step == 0 {
-            emit(sim, sinks, &mut frames)?;
+            emit(sim, sinks, &|_| true)?;
+            frames += 1;
         }
         let mut last_frame_step = sim.step;
         // Half a time step of slack so the last frame lands at t_end, not one step beyond.
@@ -73,17 +88,27 @@ pub fn run(
                 s.step(sim).map_err(SolverError::Output)?;
             }
             progress(sim);
-            if sim.t >= next_frame - 1e-12 {
-                emit(sim, sinks, &mut frames)?;
-                last_frame_step = sim.step;
-                while next_frame <= sim.t + 1e-12 {
-                    next_frame += interval;
+            let t = sim.t;
+            let due: Vec<bool> = next.iter().map(|&n| t >= n - 1e-12).collect();
+            if due.iter().any(|&d| d) {
+                emit(sim, sinks, &|k| due[k])?;
+                for (k, d) in due.iter().enumerate() {
+                    if *d {
+                        while next[k] <= t + 1e-12 {
+                            next[k] += intervals[k].0;
+                        }
+                    }
+                }
+                if due.iter().zip(&intervals).any(|(d, (_, out))| *d && *out) {
+                    last_frame_step = sim.step;
+                    frames += 1;
                 }
             }
         }
         // The final state is always a frame, also when max_steps ended the run between frames.
         if last_frame_step != sim.step {
-            emit(sim, sinks, &mut frames)?;
+            emit(sim, sinks, &|k| intervals[k].1)?;
+            frames += 1;
         }
         Ok(())
     })();

@@ -1,0 +1,586 @@
+//! Particle clouds: what the analysis stage interpolates, whoever wrote the particles.
+//!
+//! A [`Cloud`] is one frame as structure-of-arrays: positions, velocities, volumes, an
+//! optional per-particle smoothing length and any extra scalars (p, rho, k, eps…).
+//! Readers: sphflume's own HDF5 snapshots, CSV with a header (including DualSPHysics'
+//! PartVTK CSV) and VTK `.vtu` point data.
+use crate::real::{Real, Vec2};
+use std::path::{Path, PathBuf};
+
+/// Errors reading particle files: always the file, the place in it and what was expected.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The file could not be opened or read.
+    #[error("{path}: {message}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// OS message.
+        message: String,
+    },
+    /// The content is not what was expected.
+    #[error("{path}: {place}: expected {expected}, found {found}")]
+    Format {
+        /// File.
+        path: PathBuf,
+        /// Line, column or dataset.
+        place: String,
+        /// What was expected.
+        expected: String,
+        /// What was found.
+        found: String,
+    },
+}
+
+fn format_err(
+    path: &Path,
+    place: impl Into<String>,
+    expected: impl Into<String>,
+    found: impl Into<String>,
+) -> ReadError {
+    ReadError::Format {
+        path: path.to_path_buf(),
+        place: place.into(),
+        expected: expected.into(),
+        found: found.into(),
+    }
+}
+
+/// One particle frame for the analysis stage.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Cloud {
+    /// Time (s); 0 when the file carries none.
+    pub time: Real,
+    /// Positions (x, z) in m.
+    pub pos: Vec<Vec2>,
+    /// Velocities (u, w) in m/s.
+    pub vel: Vec<Vec2>,
+    /// Particle volumes m/ρ (or Σ² when only the spacing is known), m².
+    pub vol: Vec<Real>,
+    /// Per-particle smoothing length (m); `None` means the reader's uniform h.
+    pub h: Option<Vec<Real>>,
+    /// Extra per-particle scalars by name (p, rho, k, eps, …).
+    pub scalars: Vec<(String, Vec<Real>)>,
+}
+
+impl Cloud {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    /// A named scalar.
+    pub fn scalar(&self, name: &str) -> Option<&[Real]> {
+        self.scalars
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// Check every value is finite and every volume and h positive; names the first culprit.
+    pub fn validate(&self, path: &Path) -> Result<(), ReadError> {
+        let n = self.len();
+        if n == 0 {
+            return Err(format_err(
+                path,
+                "particles",
+                "at least one particle",
+                "none",
+            ));
+        }
+        let bad = |what: &str, i: usize, v: Real, expect: &str| {
+            format_err(path, format!("particle {i}, {what}"), expect, v.to_string())
+        };
+        for i in 0..n {
+            for (k, name) in ["x", "z"].iter().enumerate() {
+                if !self.pos[i][k].is_finite() {
+                    return Err(bad(name, i, self.pos[i][k], "a finite number"));
+                }
+            }
+            for (k, name) in ["u", "w"].iter().enumerate() {
+                if !self.vel[i][k].is_finite() {
+                    return Err(bad(name, i, self.vel[i][k], "a finite number"));
+                }
+            }
+            if !(self.vol[i] > 0.0 && self.vol[i].is_finite()) {
+                return Err(bad(
+                    "volume (mass/rho)",
+                    i,
+                    self.vol[i],
+                    "a finite value > 0",
+                ));
+            }
+            if let Some(h) = &self.h {
+                if !(h[i] > 0.0 && h[i].is_finite()) {
+                    return Err(bad("h", i, h[i], "a finite value > 0"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A cloud from a sphflume snapshot frame (volume m/ρ, scalars p and rho).
+    pub fn from_frame(f: &crate::snapshot::Frame) -> Self {
+        let n = f.x.len();
+        Self {
+            time: f.time,
+            pos: (0..n).map(|i| [f.x[i], f.z[i]]).collect(),
+            vel: (0..n).map(|i| [f.u[i], f.w[i]]).collect(),
+            vol: (0..n).map(|i| f.mass[i] / f.rho[i]).collect(),
+            h: None,
+            scalars: vec![("p".into(), f.p.clone()), ("rho".into(), f.rho.clone())],
+        }
+    }
+
+    /// A cloud of a running simulation, built exactly as [`Cloud::from_frame`] builds it from
+    /// the stored frame, so online and offline analysis see the same numbers.
+    pub fn from_sim(sim: &crate::solver::Simulation) -> Self {
+        Self::from_frame(&crate::snapshot::Frame::from_sim(sim))
+    }
+}
+
+/// Which columns (or arrays) hold which quantity. Unset entries use the recognised names.
+#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnMap {
+    /// Column of x.
+    pub x: Option<String>,
+    /// Column of z (vertical).
+    pub z: Option<String>,
+    /// Column of u.
+    pub u: Option<String>,
+    /// Column of w.
+    pub w: Option<String>,
+    /// Column of mass.
+    pub mass: Option<String>,
+    /// Column of density.
+    pub rho: Option<String>,
+    /// Column of smoothing length.
+    pub h: Option<String>,
+}
+
+impl ColumnMap {
+    /// Parse `x=Pos.x,z=Pos.z,…` (the CLI's `--columns`).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let mut m = Self::default();
+        for part in text.split(',').filter(|s| !s.trim().is_empty()) {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("--columns: '{part}' is not KEY=COLUMN"))?;
+            let v = Some(v.trim().to_string());
+            match k.trim() {
+                "x" => m.x = v,
+                "z" => m.z = v,
+                "u" => m.u = v,
+                "w" => m.w = v,
+                "mass" => m.mass = v,
+                "rho" => m.rho = v,
+                "h" => m.h = v,
+                other => {
+                    return Err(format!(
+                        "--columns: unknown key '{other}' (allowed: x, z, u, w, mass, rho, h)"
+                    ))
+                }
+            }
+        }
+        Ok(m)
+    }
+}
+
+/// Names recognised without a mapping (compared case-insensitively, units in `[…]` dropped).
+/// DualSPHysics' PartVTK CSV writes `Pos.x;Pos.y;Pos.z;…;Vel.x;Vel.z;Rhop;Mass;Press`.
+const NAMES: [(&str, &[&str]); 7] = [
+    ("x", &["x", "pos.x", "pos_x", "points:0"]),
+    ("z", &["z", "pos.z", "pos_z", "points:1", "y"]),
+    ("u", &["u", "vx", "vel.x", "vel_x", "velocity:0"]),
+    ("w", &["w", "vz", "vel.z", "vel_z", "velocity:1", "v"]),
+    ("mass", &["mass", "m"]),
+    ("rho", &["rho", "rhop", "density"]),
+    ("h", &["h", "smoothing_length"]),
+];
+/// Extra scalars kept when present.
+const SCALARS: [(&str, &[&str]); 4] = [
+    ("p", &["p", "press", "pressure"]),
+    ("k", &["k", "tke"]),
+    ("eps", &["eps", "epsilon"]),
+    ("rho", &["rho", "rhop", "density"]),
+];
+
+fn clean(name: &str) -> String {
+    let n = name.split('[').next().unwrap_or("").trim();
+    n.to_ascii_lowercase()
+}
+
+/// How a reader turns mass/density (or their absence) into volumes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct VolumeRule {
+    /// Particle spacing Σ (m): volume Σ² where mass or density is missing.
+    pub spacing: Option<Real>,
+}
+
+fn volumes(
+    path: &Path,
+    mass: Option<&[Real]>,
+    rho: Option<&[Real]>,
+    n: usize,
+    rule: VolumeRule,
+) -> Result<Vec<Real>, ReadError> {
+    match (mass, rho, rule.spacing) {
+        (Some(m), Some(r), _) => Ok(m.iter().zip(r).map(|(m, r)| m / r).collect()),
+        (_, _, Some(dx)) if dx > 0.0 && dx.is_finite() => Ok(vec![dx * dx; n]),
+        (_, _, Some(dx)) => Err(format_err(
+            path,
+            "--spacing",
+            "a finite value > 0 (m)",
+            dx.to_string(),
+        )),
+        _ => Err(format_err(
+            path,
+            "columns",
+            "mass and rho columns, or --spacing to give every particle the volume Σ²",
+            format!(
+                "{}{}",
+                if mass.is_none() { "no mass " } else { "" },
+                if rho.is_none() { "no rho" } else { "" }
+            ),
+        )),
+    }
+}
+
+/// Read a CSV particle file: a header line, then one particle per line; `,` or `;` (taken
+/// from the header), lines starting with `#` skipped.
+pub fn read_csv(path: &Path, map: &ColumnMap, rule: VolumeRule) -> Result<Cloud, ReadError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ReadError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let header_line = text
+        .lines()
+        .position(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .ok_or_else(|| {
+            format_err(
+                path,
+                "line 1",
+                "a header line (x, z, u, w, …)",
+                "an empty file",
+            )
+        })?;
+    let header = text.lines().nth(header_line).unwrap_or("");
+    let delim = if header.contains(';') { b';' } else { b',' };
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(delim)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(text.as_bytes());
+    let headers: Vec<String> = rdr
+        .headers()
+        .map_err(|e| format_err(path, "header", "a header line", e.to_string()))?
+        .iter()
+        .map(clean)
+        .collect();
+    let find = |explicit: &Option<String>, names: &[&str]| -> Option<usize> {
+        match explicit {
+            Some(c) => headers.iter().position(|h| *h == clean(c)),
+            None => names
+                .iter()
+                .find_map(|n| headers.iter().position(|h| h == n)),
+        }
+    };
+    let explicit = |key: &str| -> Option<String> {
+        match key {
+            "x" => map.x.clone(),
+            "z" => map.z.clone(),
+            "u" => map.u.clone(),
+            "w" => map.w.clone(),
+            "mass" => map.mass.clone(),
+            "rho" => map.rho.clone(),
+            _ => map.h.clone(),
+        }
+    };
+    let mut cols: Vec<Option<usize>> = Vec::new();
+    for (key, names) in NAMES {
+        let e = explicit(key);
+        let c = find(&e, names);
+        if c.is_none() && (e.is_some() || ["x", "z", "u", "w"].contains(&key)) {
+            return Err(format_err(
+                path,
+                "header",
+                format!(
+                    "a column for {key} ({})",
+                    e.map(|c| format!("'{c}' as mapped"))
+                        .unwrap_or_else(|| format!(
+                            "one of {}, or map it with --columns {key}=NAME",
+                            names.join(", ")
+                        ))
+                ),
+                format!("columns {}", headers.join(", ")),
+            ));
+        }
+        cols.push(c);
+    }
+    let scalar_cols: Vec<(&str, usize)> = SCALARS
+        .iter()
+        .filter_map(|(k, names)| {
+            names
+                .iter()
+                .find_map(|n| headers.iter().position(|h| h == n))
+                .map(|c| (*k, c))
+        })
+        .collect();
+    let mut data: Vec<Vec<Real>> = vec![Vec::new(); NAMES.len()];
+    let mut sdata: Vec<Vec<Real>> = vec![Vec::new(); scalar_cols.len()];
+    for (rec_no, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map(|p| p.line()).unwrap_or(0);
+            format_err(
+                path,
+                format!("line {line}"),
+                format!("{} fields", headers.len()),
+                e.to_string(),
+            )
+        })?;
+        let line = rec
+            .position()
+            .map(|p| p.line())
+            .unwrap_or(rec_no as u64 + 2);
+        let parse = |c: usize| -> Result<Real, ReadError> {
+            let s = rec.get(c).unwrap_or("");
+            s.parse::<Real>().map_err(|_| {
+                format_err(
+                    path,
+                    format!("line {line}, column '{}'", headers[c]),
+                    "a number",
+                    format!("'{s}'"),
+                )
+            })
+        };
+        for (k, c) in cols.iter().enumerate() {
+            if let Some(c) = c {
+                data[k].push(parse(*c)?);
+            }
+        }
+        for (k, (_, c)) in scalar_cols.iter().enumerate() {
+            sdata[k].push(parse(*c)?);
+        }
+    }
+    let n = data[0].len();
+    let get = |k: usize| cols[k].map(|_| data[k].as_slice());
+    let vol = volumes(path, get(4), get(5), n, rule)?;
+    let cloud = Cloud {
+        time: 0.0,
+        pos: (0..n).map(|i| [data[0][i], data[1][i]]).collect(),
+        vel: (0..n).map(|i| [data[2][i], data[3][i]]).collect(),
+        vol,
+        h: get(6).map(|h| h.to_vec()),
+        scalars: scalar_cols
+            .iter()
+            .zip(sdata)
+            .map(|((k, _), v)| (k.to_string(), v))
+            .collect(),
+    };
+    cloud.validate(path)?;
+    Ok(cloud)
+}
+
+/// Read a `.vtu` (VTK XML unstructured grid) with point data: points give x and z (the
+/// vertical is the second coordinate, as sphflume writes it, or the third when the second
+/// is constant, as 3-D codes write a 2-D x–z run); a 3-component `velocity`/`Vel` array.
+#[cfg(feature = "vtk")]
+pub fn read_vtu(path: &Path, rule: VolumeRule) -> Result<Cloud, ReadError> {
+    use vtkio::model::{Attribute, DataSet, Piece};
+    let vtk = vtkio::Vtk::import(path)
+        .map_err(|e| format_err(path, "file", "a VTK XML .vtu file", e.to_string()))?;
+    let piece = match vtk.data {
+        DataSet::UnstructuredGrid { pieces, .. } => pieces
+            .into_iter()
+            .next()
+            .ok_or_else(|| format_err(path, "UnstructuredGrid", "one piece", "none"))?,
+        other => {
+            return Err(format_err(
+                path,
+                "dataset",
+                "UnstructuredGrid",
+                format!("{:?}", std::mem::discriminant(&other)),
+            ))
+        }
+    };
+    let piece = match piece {
+        Piece::Inline(p) => *p,
+        _ => {
+            return Err(format_err(
+                path,
+                "Piece",
+                "inline data",
+                "an external piece reference",
+            ))
+        }
+    };
+    let pts: Vec<f64> = piece
+        .points
+        .cast_into::<f64>()
+        .ok_or_else(|| format_err(path, "Points", "numeric coordinates", "another type"))?;
+    if pts.len() % 3 != 0 {
+        return Err(format_err(
+            path,
+            "Points",
+            "3 components per point",
+            format!("{} values", pts.len()),
+        ));
+    }
+    let n = pts.len() / 3;
+    let y_const = (0..n).all(|i| pts[3 * i + 1] == pts[1]);
+    let zc = if y_const && n > 1 { 2 } else { 1 };
+    let mut arrays: Vec<(String, usize, Vec<f64>)> = Vec::new();
+    for a in piece.data.point {
+        if let Attribute::DataArray(d) = a {
+            let nc = d.elem.num_comp() as usize;
+            let v = d.data.cast_into::<f64>().ok_or_else(|| {
+                format_err(
+                    path,
+                    format!("PointData '{}'", d.name),
+                    "numeric data",
+                    "another type",
+                )
+            })?;
+            if v.len() != n * nc {
+                return Err(format_err(
+                    path,
+                    format!("PointData '{}'", d.name),
+                    format!("{} values ({n} points × {nc})", n * nc),
+                    format!("{} values", v.len()),
+                ));
+            }
+            arrays.push((clean(&d.name), nc, v));
+        }
+    }
+    let vel = arrays
+        .iter()
+        .find(|(name, nc, _)| ["velocity", "vel", "v"].contains(&name.as_str()) && *nc >= 2)
+        .ok_or_else(|| {
+            format_err(
+                path,
+                "PointData",
+                "a velocity array (velocity or Vel, 3 components)",
+                "none",
+            )
+        })?;
+    let nc = vel.1;
+    let vz = if zc == 2 && nc == 3 { 2 } else { 1 };
+    let scalar = |names: &[&str]| {
+        arrays
+            .iter()
+            .find(|(name, c, _)| *c == 1 && names.contains(&name.as_str()))
+            .map(|(_, _, v)| v.clone())
+    };
+    let mass = scalar(&["mass"]);
+    let rho = scalar(&["rho", "rhop", "density"]);
+    let vol = volumes(path, mass.as_deref(), rho.as_deref(), n, rule)?;
+    let mut scalars = Vec::new();
+    for (k, names) in SCALARS {
+        if let Some(v) = scalar(names) {
+            scalars.push((k.to_string(), v));
+        }
+    }
+    let cloud = Cloud {
+        time: 0.0,
+        pos: (0..n).map(|i| [pts[3 * i], pts[3 * i + zc]]).collect(),
+        vel: (0..n)
+            .map(|i| [vel.2[nc * i], vel.2[nc * i + vz]])
+            .collect(),
+        vol,
+        h: scalar(&["h", "smoothing_length"]),
+        scalars,
+    };
+    cloud.validate(path)?;
+    Ok(cloud)
+}
+
+/// Where frames come from: a sphflume HDF5 file (many frames) or one CSV/VTU frame.
+pub enum Source {
+    /// sphflume `particles.h5`.
+    #[cfg(feature = "hdf5")]
+    Hdf5(crate::snapshot::Hdf5Reader),
+    /// One frame already read.
+    Single(Box<Cloud>),
+}
+
+impl Source {
+    /// Open by extension: `.h5`/`.hdf5`, `.csv`/`.txt`, `.vtu`.
+    pub fn open(path: &Path, map: &ColumnMap, rule: VolumeRule) -> Result<Self, ReadError> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        if !path.exists() {
+            return Err(ReadError::Io {
+                path: path.to_path_buf(),
+                message: "no such file".into(),
+            });
+        }
+        match ext.as_str() {
+            #[cfg(feature = "hdf5")]
+            "h5" | "hdf5" => crate::snapshot::Hdf5Reader::open(path)
+                .map(Source::Hdf5)
+                .map_err(|e| format_err(path, "file", "a sphflume particles.h5", e.to_string())),
+            "csv" | "txt" => Ok(Source::Single(Box::new(read_csv(path, map, rule)?))),
+            #[cfg(feature = "vtk")]
+            "vtu" => Ok(Source::Single(Box::new(read_vtu(path, rule)?))),
+            _ => Err(format_err(
+                path,
+                "extension",
+                ".h5, .csv or .vtu",
+                format!("'.{ext}'"),
+            )),
+        }
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        match self {
+            #[cfg(feature = "hdf5")]
+            Source::Hdf5(r) => r.len(),
+            Source::Single(_) => 1,
+        }
+    }
+    /// True without frames.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Frame `k`.
+    pub fn frame(&self, k: usize, path: &Path) -> Result<Cloud, ReadError> {
+        match self {
+            #[cfg(feature = "hdf5")]
+            Source::Hdf5(r) => {
+                let f = r.read(k).map_err(|e| {
+                    format_err(
+                        path,
+                        format!("frame {k}"),
+                        "a readable frame",
+                        e.to_string(),
+                    )
+                })?;
+                let c = Cloud::from_frame(&f);
+                c.validate(path)?;
+                Ok(c)
+            }
+            Source::Single(c) => {
+                if k == 0 {
+                    Ok((**c).clone())
+                } else {
+                    Err(format_err(
+                        path,
+                        format!("frame {k}"),
+                        "frame 0 (single-frame file)",
+                        "a later frame",
+                    ))
+                }
+            }
+        }
+    }
+}

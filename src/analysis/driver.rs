@@ -1,0 +1,206 @@
+//! The two ways to run an analysis: online, as a [`FrameSink`] of `sphflume run` (no stored
+//! snapshots needed for 30–40-wave averages), and offline over stored frames
+//! (`sphflume analyze ANALYSIS.toml`). Both feed the same [`Analyzer`] the same
+//! [`Cloud`]s, so they give the same fields.
+use super::cloud::{Cloud, ColumnMap, Source, VolumeRule};
+use super::pipeline::{AnalysisError, Analyzer, Context, Summary};
+use super::spec::{AnalysisFile, AnalysisSpec};
+use crate::kernel::KernelKind;
+use crate::real::Real;
+use crate::scene::Resolved;
+use crate::solver::{FrameSink, Simulation};
+use std::path::{Path, PathBuf};
+
+/// Online analysis inside a run.
+pub struct OnlineAnalysis {
+    analyzer: Analyzer,
+    interval: Real,
+    /// The summary, after `finish`.
+    pub summary: Option<Summary>,
+}
+
+impl OnlineAnalysis {
+    /// From the scene's `[analysis]` table; outputs under `out`.
+    pub fn new(
+        resolved: &Resolved,
+        spec: &AnalysisSpec,
+        out: &Path,
+    ) -> Result<Self, AnalysisError> {
+        let ctx = Context {
+            kernel: resolved.scene.physics.kernel,
+            h: resolved.derived.h,
+            spacing: resolved.scene.fluid.spacing,
+            out: out.to_path_buf(),
+            provenance: resolved.to_toml(),
+        };
+        Ok(Self {
+            interval: spec.interval.unwrap_or(resolved.scene.output.interval),
+            analyzer: Analyzer::new(spec.clone(), ctx)?,
+            summary: None,
+        })
+    }
+    /// The analyzer (accumulators, settings).
+    pub fn analyzer(&self) -> &Analyzer {
+        &self.analyzer
+    }
+}
+
+impl FrameSink for OnlineAnalysis {
+    fn interval(&self) -> Option<Real> {
+        Some(self.interval)
+    }
+    fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
+        self.analyzer
+            .process(&Cloud::from_sim(sim))
+            .map_err(|e| format!("analysis at t = {} s: {e}", sim.t))
+    }
+    fn finish(&mut self, _sim: &Simulation) -> Result<(), String> {
+        self.summary = Some(self.analyzer.finish().map_err(|e| e.to_string())?);
+        Ok(())
+    }
+}
+
+/// Errors of an offline analysis.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum AnalyzeError {
+    /// The analysis file cannot be read or parsed.
+    #[error("{path}: {message}")]
+    File {
+        /// File.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The particle input is unreadable.
+    #[error(transparent)]
+    Read(#[from] super::cloud::ReadError),
+    /// Analysis failed.
+    #[error("{path}: {source}")]
+    Analysis {
+        /// The analysis file.
+        path: PathBuf,
+        /// Cause.
+        source: AnalysisError,
+    },
+}
+
+impl AnalyzeError {
+    /// True for bad input (exit code 2), false for an output failure.
+    pub fn is_input(&self) -> bool {
+        !matches!(
+            self,
+            AnalyzeError::Analysis {
+                source: AnalysisError::Output(_),
+                ..
+            }
+        )
+    }
+}
+
+/// Read and parse an analysis file.
+pub fn load_file(path: &Path) -> Result<AnalysisFile, AnalyzeError> {
+    let text = std::fs::read_to_string(path).map_err(|e| AnalyzeError::File {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    toml::from_str(&text).map_err(|e| AnalyzeError::File {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// Kernel, h/Σ and Σ stored with a sphflume snapshot (its resolved scene), if any.
+pub fn snapshot_defaults(source: &Source) -> Option<(KernelKind, Real, Real)> {
+    match source {
+        #[cfg(feature = "hdf5")]
+        Source::Hdf5(r) => {
+            let text = r.scene().ok()?;
+            let res: Resolved = toml::from_str(&text).ok()?;
+            Some((
+                res.scene.physics.kernel,
+                res.scene.physics.hdx,
+                res.scene.fluid.spacing,
+            ))
+        }
+        Source::Single(_) => None,
+    }
+}
+
+/// Σ estimated from particle volumes: the square root of the median volume.
+pub fn spacing_from_volumes(c: &Cloud) -> Real {
+    let mut v = c.vol.clone();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v.get(v.len() / 2).copied().unwrap_or(0.0).sqrt()
+}
+
+/// Run the analysis file `path` (input and output paths relative to it unless overridden).
+pub fn analyze_file(
+    path: &Path,
+    input: Option<&Path>,
+    out: Option<&Path>,
+) -> Result<Summary, AnalyzeError> {
+    let file = load_file(path)?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let input = input.map_or_else(|| base.join(&file.input.path), Path::to_path_buf);
+    let out = out.map_or_else(
+        || {
+            base.join(
+                file.out
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from("analysis")),
+            )
+        },
+        Path::to_path_buf,
+    );
+    let source = Source::open(
+        &input,
+        &file.input.columns,
+        VolumeRule {
+            spacing: file.input.spacing,
+        },
+    )?;
+    let defaults = snapshot_defaults(&source);
+    let first = source.frame(0, &input)?;
+    let spacing = file
+        .input
+        .spacing
+        .or(defaults.map(|d| d.2))
+        .unwrap_or_else(|| spacing_from_volumes(&first));
+    let (kernel, hdx) = defaults.map_or((KernelKind::WendlandC2, 1.5), |d| (d.0, d.1));
+    let provenance = format!(
+        "# analysis file {}\n# input {}\n{}",
+        path.display(),
+        input.display(),
+        toml::to_string_pretty(&file).unwrap_or_default()
+    );
+    let ctx = Context {
+        kernel,
+        h: hdx * spacing,
+        spacing,
+        out,
+        provenance,
+    };
+    let wrap = |source| AnalyzeError::Analysis {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut an = Analyzer::new(file.analysis.clone(), ctx).map_err(wrap)?;
+    let mut cloud = first;
+    for k in 0..source.len() {
+        if k > 0 {
+            cloud = source.frame(k, &input)?;
+        }
+        an.process(&cloud).map_err(wrap)?;
+    }
+    an.finish().map_err(wrap)
+}
+
+/// Column mapping and spacing for the one-shot `interpolate`.
+pub fn open_single(
+    input: &Path,
+    columns: &ColumnMap,
+    spacing: Option<Real>,
+) -> Result<Source, AnalyzeError> {
+    Ok(Source::open(input, columns, VolumeRule { spacing })?)
+}

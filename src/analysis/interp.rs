@@ -1,0 +1,790 @@
+//! SPH interpolation of particle fields at Eulerian points.
+//!
+//! For a node x and particles j (r = x − xⱼ, Vⱼ = mⱼ/ρⱼ):
+//! - coverage S₀ = Σ Vⱼ W(r, hⱼ): ≈ 1 inside the fluid, ≈ ½ on a free surface, 0 outside;
+//! - **Shepard**: f(x) = Σ Vⱼ fⱼ W / S₀, with the renormalised kernel gradient
+//!   ∇f = A⁻¹ Σ Vⱼ (fⱼ − f(x)) ∇W, A = Σ Vⱼ ∇W ⊗ (xⱼ − x) (exact for linear f);
+//! - **first order** (linear MLS): f(x) + ∇f·(xⱼ − x) fitted by kernel-weighted least squares,
+//!   exact for linear fields also next to the surface; falls back to Shepard where the
+//!   weighted second moment is degenerate (thin jets, a few particles in a row).
+//!
+//! Candidates come from a cell gather (particles binned in cells of one support radius,
+//! 3 × 3 cells per node) or from the kiddo tree; both give the same sums.
+// Index loops over parallel small arrays (fields × moments) read clearer than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+use super::tree::PointTree;
+use crate::kernel::{AnyKernel, Kernel, KernelKind, Scaled};
+use crate::real::{Real, Vec2};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Interpolation order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Shepard-normalised SPH sum (fast, first-order accurate at the surface).
+    #[default]
+    Shepard,
+    /// Linear moving least squares (first-order consistent everywhere it is well posed).
+    FirstOrder,
+}
+
+/// Where candidate particles come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Backend {
+    /// Cells for grids, the tree for scattered points (the benchmark's choice).
+    #[default]
+    Auto,
+    /// Particles binned in cells of one support radius.
+    Cells,
+    /// kiddo k-d tree radius queries.
+    Kiddo,
+}
+
+/// Below this smallest eigenvalue of the weighted position covariance (in units of h²) the
+/// linear fit is ill-posed and the node falls back to Shepard. An interior node of a
+/// Wendland C2 lattice has 5/18 ≈ 0.28; a half-space node 0.15–0.28; a 1-particle-thick jet 0.
+pub const MLS_MIN_EIGENVALUE: Real = 0.03;
+/// Below this det A the kernel-gradient correction is not applied (plain SPH gradient).
+pub const GRAD_MIN_DET: Real = 0.1;
+
+/// What to interpolate and how.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Smoothing length used where particles carry none (m).
+    pub h: Real,
+    /// Order.
+    pub method: Method,
+    /// Nodes with coverage below this are dry: NaN values.
+    pub coverage_min: Real,
+    /// Also compute gradients of every field.
+    pub gradients: bool,
+}
+
+/// Interpolated values at a set of points; per-point arrays interleaved by field.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sampled {
+    /// Fields per point.
+    pub nf: usize,
+    /// Coverage Σ V W per point.
+    pub coverage: Vec<Real>,
+    /// Values, point-major (`k·nf + f`); NaN at dry points.
+    pub values: Vec<Real>,
+    /// Gradients (∂/∂x, ∂/∂z), point-major; empty unless requested; NaN at dry points.
+    pub grads: Vec<Vec2>,
+}
+
+impl Sampled {
+    /// Field `f` at every point.
+    pub fn field(&self, f: usize) -> Vec<Real> {
+        self.values
+            .iter()
+            .skip(f)
+            .step_by(self.nf)
+            .copied()
+            .collect()
+    }
+    /// Gradient of field `f` at every point.
+    pub fn grad(&self, f: usize) -> Vec<Vec2> {
+        self.grads
+            .iter()
+            .skip(f)
+            .step_by(self.nf)
+            .copied()
+            .collect()
+    }
+    /// True where the point is wet.
+    pub fn wet(&self, k: usize, coverage_min: Real) -> bool {
+        self.coverage[k] >= coverage_min
+    }
+}
+
+/// Particles prepared for one frame: sorted by cell, with the fields to interpolate.
+pub struct Interpolator {
+    set: Settings,
+    nf: usize,
+    support: Real,
+    x: Vec<Real>,
+    z: Vec<Real>,
+    vol: Vec<Real>,
+    /// Per-particle h (empty: uniform `set.h`).
+    h: Vec<Real>,
+    vals: Vec<Real>,
+    origin: Vec2,
+    nbx: usize,
+    nbz: usize,
+    starts: Vec<u32>,
+    tree: Option<PointTree>,
+}
+
+/// Per-point running sums.
+#[derive(Clone, Copy)]
+struct Acc<const NF: usize> {
+    s0: Real,
+    s1: Vec2,
+    s2: [Real; 3],
+    a: [Real; 4],
+    d: Vec2,
+    f0: [Real; NF],
+    f1: [Vec2; NF],
+    g: [Vec2; NF],
+}
+
+impl<const NF: usize> Acc<NF> {
+    fn new() -> Self {
+        Self {
+            s0: 0.0,
+            s1: [0.0; 2],
+            s2: [0.0; 3],
+            a: [0.0; 4],
+            d: [0.0; 2],
+            f0: [0.0; NF],
+            f1: [[0.0; 2]; NF],
+            g: [[0.0; 2]; NF],
+        }
+    }
+
+    /// Add particle values `f` at offset r = x − xⱼ with w = V W and dw = V W'/r.
+    #[inline(always)]
+    fn add<const MLS: bool, const GRAD: bool>(&mut self, r: Vec2, w: Real, dw: Real, f: &[Real]) {
+        self.s0 += w;
+        for k in 0..NF {
+            self.f0[k] += w * f[k];
+        }
+        if MLS {
+            // Basis (1, xⱼ − x) = (1, −r).
+            self.s1[0] -= w * r[0];
+            self.s1[1] -= w * r[1];
+            self.s2[0] += w * r[0] * r[0];
+            self.s2[1] += w * r[0] * r[1];
+            self.s2[2] += w * r[1] * r[1];
+            for k in 0..NF {
+                self.f1[k][0] -= w * r[0] * f[k];
+                self.f1[k][1] -= w * r[1] * f[k];
+            }
+        }
+        if GRAD {
+            // ∇ₓW = dw·r; A_ab = Σ ∂_aW (xⱼ − x)_b = −dw r_a r_b.
+            self.a[0] -= dw * r[0] * r[0];
+            self.a[1] -= dw * r[0] * r[1];
+            self.a[3] -= dw * r[1] * r[1];
+            self.d[0] += dw * r[0];
+            self.d[1] += dw * r[1];
+            for k in 0..NF {
+                self.g[k][0] += dw * r[0] * f[k];
+                self.g[k][1] += dw * r[1] * f[k];
+            }
+        }
+    }
+
+    /// Values and gradients into `out` / `grad`; returns the coverage.
+    #[inline(always)]
+    fn finish<const MLS: bool, const GRAD: bool>(
+        &self,
+        nf: usize,
+        h: Real,
+        cmin: Real,
+        out: &mut [Real],
+        grad: &mut [Vec2],
+    ) -> Real {
+        let s0 = self.s0;
+        if s0.is_nan() || s0 < cmin || s0 <= 0.0 {
+            out[..nf].fill(Real::NAN);
+            if GRAD {
+                grad[..nf].fill([Real::NAN; 2]);
+            }
+            return s0;
+        }
+        for k in 0..nf {
+            out[k] = self.f0[k] / s0;
+        }
+        let mut mls_ok = false;
+        if MLS {
+            // Weighted covariance C = S2/S0 − m mᵀ with m = S1/S0.
+            let m = [self.s1[0] / s0, self.s1[1] / s0];
+            let c = [
+                self.s2[0] / s0 - m[0] * m[0],
+                self.s2[1] / s0 - m[0] * m[1],
+                self.s2[2] / s0 - m[1] * m[1],
+            ];
+            let tr = 0.5 * (c[0] + c[2]);
+            let disc = (0.25 * (c[0] - c[2]).powi(2) + c[1] * c[1]).sqrt();
+            if tr - disc >= MLS_MIN_EIGENVALUE * h * h {
+                mls_ok = true;
+                let det = c[0] * c[2] - c[1] * c[1];
+                for k in 0..nf {
+                    // Centred normal equations: gradient from the covariance, value from the
+                    // mean: f(x) = f̄ − ∇f·m.
+                    let fbar = self.f0[k] / s0;
+                    let cf = [
+                        self.f1[k][0] / s0 - m[0] * fbar,
+                        self.f1[k][1] / s0 - m[1] * fbar,
+                    ];
+                    let gx = (c[2] * cf[0] - c[1] * cf[1]) / det;
+                    let gz = (c[0] * cf[1] - c[1] * cf[0]) / det;
+                    out[k] = fbar - gx * m[0] - gz * m[1];
+                    if GRAD {
+                        grad[k] = [gx, gz];
+                    }
+                }
+            }
+        }
+        if GRAD && !mls_ok {
+            let a = [self.a[0], self.a[1], self.a[1], self.a[3]];
+            let det = a[0] * a[3] - a[1] * a[2];
+            for k in 0..nf {
+                let v = [
+                    self.g[k][0] - out[k] * self.d[0],
+                    self.g[k][1] - out[k] * self.d[1],
+                ];
+                grad[k] = if det.abs() > GRAD_MIN_DET {
+                    [
+                        (a[3] * v[0] - a[1] * v[1]) / det,
+                        (a[0] * v[1] - a[2] * v[0]) / det,
+                    ]
+                } else {
+                    v
+                };
+            }
+        }
+        s0
+    }
+}
+
+/// A per-point accumulator: the full one (moments for MLS and kernel gradients) or the
+/// 3-word one of plain Shepard values, which keeps a scatter band's nodes in cache.
+trait Accum<const NF: usize>: Copy + Send + Sync {
+    fn zero() -> Self;
+    fn push(&mut self, r: Vec2, w: Real, dw: Real, f: &[Real]);
+    fn done(&self, nf: usize, h: Real, cmin: Real, out: &mut [Real], grad: &mut [Vec2]) -> Real;
+}
+
+#[derive(Clone, Copy)]
+struct Full<const NF: usize, const MLS: bool, const GRAD: bool>(Acc<NF>);
+
+impl<const NF: usize, const MLS: bool, const GRAD: bool> Accum<NF> for Full<NF, MLS, GRAD> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self(Acc::new())
+    }
+    #[inline(always)]
+    fn push(&mut self, r: Vec2, w: Real, dw: Real, f: &[Real]) {
+        self.0.add::<MLS, GRAD>(r, w, dw, f)
+    }
+    #[inline(always)]
+    fn done(&self, nf: usize, h: Real, cmin: Real, out: &mut [Real], grad: &mut [Vec2]) -> Real {
+        self.0.finish::<MLS, GRAD>(nf, h, cmin, out, grad)
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Plain<const NF: usize> {
+    s0: Real,
+    f0: [Real; NF],
+}
+
+impl<const NF: usize> Accum<NF> for Plain<NF> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self {
+            s0: 0.0,
+            f0: [0.0; NF],
+        }
+    }
+    #[inline(always)]
+    fn push(&mut self, _r: Vec2, w: Real, _dw: Real, f: &[Real]) {
+        self.s0 += w;
+        for k in 0..NF {
+            self.f0[k] += w * f[k];
+        }
+    }
+    #[inline(always)]
+    fn done(&self, nf: usize, _h: Real, cmin: Real, out: &mut [Real], _grad: &mut [Vec2]) -> Real {
+        let s0 = self.s0;
+        for k in 0..nf {
+            out[k] = if s0 >= cmin && s0 > 0.0 {
+                self.f0[k] / s0
+            } else {
+                Real::NAN
+            };
+        }
+        s0
+    }
+}
+
+/// Longest row segment scattered through the vectorised kernel buffer (nodes).
+const SEG: usize = 32;
+
+/// A band of node rows owned by one thread during a scatter.
+struct Band {
+    j_lo: usize,
+    j_hi: usize,
+    nx: usize,
+    x0: Real,
+    z0: Real,
+    dx: Real,
+    dz: Real,
+}
+
+/// ⌊v⌋ as an integer without a libm call (x86-64 baseline has no SSE4.1 round).
+#[inline(always)]
+fn floor_i(v: Real) -> i64 {
+    let t = v as i64;
+    t - i64::from((t as Real) > v)
+}
+
+/// ⌈v⌉ as an integer.
+#[inline(always)]
+fn ceil_i(v: Real) -> i64 {
+    let t = v as i64;
+    t + i64::from((t as Real) < v)
+}
+
+/// Most fields the interpolator carries per particle (u, w and up to six scalars).
+pub const MAX_FIELDS: usize = 8;
+
+impl Interpolator {
+    /// Prepare `pos`, `vol`, optional per-particle `h` and `fields` (each one value per
+    /// particle). `with_tree` also builds the kiddo tree.
+    pub fn new(
+        set: Settings,
+        pos: &[Vec2],
+        vol: &[Real],
+        h: Option<&[Real]>,
+        fields: &[&[Real]],
+        with_tree: bool,
+    ) -> Self {
+        assert!(fields.len() <= MAX_FIELDS, "at most {MAX_FIELDS} fields");
+        let n = pos.len();
+        let nf = fields.len();
+        let hmax = h.map_or(set.h, |h| h.iter().copied().fold(0.0, Real::max));
+        let support = 2.0 * hmax;
+        let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
+        for p in pos {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        if n == 0 {
+            lo = [0.0; 2];
+            hi = [0.0; 2];
+        }
+        let nbx = ((hi[0] - lo[0]) / support) as usize + 1;
+        let nbz = ((hi[1] - lo[1]) / support) as usize + 1;
+        let bin = |p: &Vec2| {
+            let bx = (((p[0] - lo[0]) / support) as usize).min(nbx - 1);
+            let bz = (((p[1] - lo[1]) / support) as usize).min(nbz - 1);
+            bz * nbx + bx
+        };
+        // Counting sort by cell: particles of one cell are contiguous.
+        let cells: Vec<u32> = pos.par_iter().map(|p| bin(p) as u32).collect();
+        let mut starts = vec![0u32; nbx * nbz + 1];
+        for &c in &cells {
+            starts[c as usize + 1] += 1;
+        }
+        for c in 0..nbx * nbz {
+            starts[c + 1] += starts[c];
+        }
+        let mut next = starts.clone();
+        let mut order = vec![0u32; n];
+        for (i, &c) in cells.iter().enumerate() {
+            order[next[c as usize] as usize] = i as u32;
+            next[c as usize] += 1;
+        }
+        let x: Vec<Real> = order.par_iter().map(|&i| pos[i as usize][0]).collect();
+        let z: Vec<Real> = order.par_iter().map(|&i| pos[i as usize][1]).collect();
+        let vol: Vec<Real> = order.par_iter().map(|&i| vol[i as usize]).collect();
+        let h: Vec<Real> = h.map_or(Vec::new(), |h| {
+            order.par_iter().map(|&i| h[i as usize]).collect()
+        });
+        let mut vals = vec![0.0; n * nf];
+        vals.par_chunks_mut(nf.max(1))
+            .zip(order.par_iter())
+            .for_each(|(v, &i)| {
+                for (f, field) in fields.iter().enumerate() {
+                    v[f] = field[i as usize];
+                }
+            });
+        let tree = with_tree.then(|| {
+            let sorted: Vec<Vec2> = x.iter().zip(&z).map(|(&a, &b)| [a, b]).collect();
+            PointTree::new(&sorted)
+        });
+        Self {
+            set,
+            nf,
+            support,
+            x,
+            z,
+            vol,
+            h,
+            vals,
+            origin: lo,
+            nbx,
+            nbz,
+            starts,
+            tree,
+        }
+    }
+
+    /// Settings in use.
+    pub fn settings(&self) -> &Settings {
+        &self.set
+    }
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Interpolate at `points` (the candidate source chosen by `backend`; `Auto` = tree).
+    pub fn at_points(&self, points: &[Vec2], backend: Backend) -> Sampled {
+        let use_tree = !matches!(backend, Backend::Cells) && self.tree.is_some();
+        self.eval(points.len(), |k| points[k], use_tree, 256)
+    }
+
+    /// Interpolate on every node of `grid`: `Kiddo` queries the tree per node; `Cells` and
+    /// `Auto` scatter each particle onto the nodes its support covers, found by index
+    /// arithmetic (no candidate is tested in vain), in bands of node rows owned by one
+    /// thread each.
+    pub fn on_grid(&self, grid: &super::grid::Grid, backend: Backend) -> Sampled {
+        if matches!(backend, Backend::Kiddo) && self.tree.is_some() {
+            return self.eval(grid.len(), |k| grid.node(k), true, grid.nx.max(1));
+        }
+        macro_rules! go {
+            ($nf:literal) => {{
+                match (self.set.method, self.set.gradients) {
+                    (Method::Shepard, false) => self.scatter::<$nf, Plain<$nf>, false>(grid),
+                    (Method::Shepard, true) => {
+                        self.scatter::<$nf, Full<$nf, false, true>, true>(grid)
+                    }
+                    (Method::FirstOrder, false) => {
+                        self.scatter::<$nf, Full<$nf, true, false>, false>(grid)
+                    }
+                    (Method::FirstOrder, true) => {
+                        self.scatter::<$nf, Full<$nf, true, true>, true>(grid)
+                    }
+                }
+            }};
+        }
+        match self.nf {
+            0 | 1 => go!(1),
+            2 => go!(2),
+            3 => go!(3),
+            4 => go!(4),
+            5 | 6 => go!(6),
+            _ => go!(8),
+        }
+    }
+
+    fn scatter<const NF: usize, A: Accum<NF>, const GRAD: bool>(
+        &self,
+        g: &super::grid::Grid,
+    ) -> Sampled {
+        let (nx, nz, nf) = (g.nx, g.nz, self.nf);
+        let n = g.len();
+        let mut coverage = vec![0.0; n];
+        let mut values = vec![0.0; n * nf];
+        let mut grads = if GRAD {
+            vec![[0.0; 2]; n * nf]
+        } else {
+            Vec::new()
+        };
+        if n == 0 {
+            return Sampled {
+                nf,
+                coverage,
+                values,
+                grads,
+            };
+        }
+        let rows = (nz / (8 * rayon::current_num_threads())).clamp(4, 64);
+        let nb = nz.div_ceil(rows);
+        let kernel = AnyKernel::new(self.set.kernel, self.set.h);
+        let (h, cmin) = (self.set.h, self.set.coverage_min);
+        let (x0, z0, dx, dz) = (g.origin[0], g.origin[1], g.spacing[0], g.spacing[1]);
+        let mut gsplit: Vec<&mut [Vec2]> = if GRAD {
+            grads.chunks_mut(rows * nx * nf).collect()
+        } else {
+            Vec::new()
+        };
+        gsplit.resize_with(nb, || &mut []);
+        coverage
+            .par_chunks_mut(rows * nx)
+            .zip(values.par_chunks_mut((rows * nx * nf).max(1)))
+            .zip(gsplit.into_par_iter())
+            .enumerate()
+            .for_each(|(b, ((cov, val), gr))| {
+                let j_lo = b * rows;
+                let j_hi = (j_lo + rows).min(nz) - 1;
+                let mut acc = vec![A::zero(); (j_hi - j_lo + 1) * nx];
+                // Particles whose support can reach the band: whole cell rows, contiguous.
+                let (zl, zh) = (g.z(j_lo) - self.support, g.z(j_hi) + self.support);
+                let r_lo = ((zl - self.origin[1]) / self.support).floor().max(0.0) as usize;
+                let r_hi = (((zh - self.origin[1]) / self.support).floor().max(0.0) as usize).min(self.nbz - 1);
+                if zh < self.origin[1] || r_lo > self.nbz - 1 {
+                    // No particle near this band.
+                } else {
+                    let (p0, p1) = (self.starts[r_lo * self.nbx] as usize, self.starts[(r_hi + 1) * self.nbx] as usize);
+                    let band = Band { j_lo, j_hi, nx, x0, z0, dx, dz };
+                    crate::with_kernel!(kernel, kern => {
+                        if self.h.is_empty() {
+                            self.scatter_range::<NF, A, GRAD, false, _>(kern, &band, p0..p1, &mut acc)
+                        } else {
+                            self.scatter_range::<NF, A, GRAD, true, _>(kern, &band, p0..p1, &mut acc)
+                        }
+                    });
+                }
+                let mut obuf = [0.0; NF];
+                let mut gbuf = [[0.0; 2]; NF];
+                for (k, a) in acc.iter().enumerate() {
+                    cov[k] = a.done(nf, h, cmin, &mut obuf, &mut gbuf);
+                    val[k * nf..k * nf + nf].copy_from_slice(&obuf[..nf]);
+                    if GRAD {
+                        gr[k * nf..k * nf + nf].copy_from_slice(&gbuf[..nf]);
+                    }
+                }
+            });
+        Sampled {
+            nf,
+            coverage,
+            values,
+            grads,
+        }
+    }
+
+    fn eval(
+        &self,
+        n: usize,
+        node: impl Fn(usize) -> Vec2 + Sync,
+        use_tree: bool,
+        chunk: usize,
+    ) -> Sampled {
+        macro_rules! go {
+            ($nf:literal) => {{
+                match (self.set.method, self.set.gradients) {
+                    (Method::Shepard, false) => {
+                        self.eval_nf::<$nf, Plain<$nf>, false>(n, &node, use_tree, chunk)
+                    }
+                    (Method::Shepard, true) => {
+                        self.eval_nf::<$nf, Full<$nf, false, true>, true>(n, &node, use_tree, chunk)
+                    }
+                    (Method::FirstOrder, false) => self
+                        .eval_nf::<$nf, Full<$nf, true, false>, false>(n, &node, use_tree, chunk),
+                    (Method::FirstOrder, true) => {
+                        self.eval_nf::<$nf, Full<$nf, true, true>, true>(n, &node, use_tree, chunk)
+                    }
+                }
+            }};
+        }
+        match self.nf {
+            0 | 1 => go!(1),
+            2 => go!(2),
+            3 => go!(3),
+            4 => go!(4),
+            5 | 6 => go!(6),
+            _ => go!(8),
+        }
+    }
+
+    fn eval_nf<const NF: usize, A: Accum<NF>, const GRAD: bool>(
+        &self,
+        n: usize,
+        node: &(impl Fn(usize) -> Vec2 + Sync),
+        use_tree: bool,
+        chunk: usize,
+    ) -> Sampled {
+        let nf = self.nf;
+        let mut coverage = vec![0.0; n];
+        let mut values = vec![0.0; n * nf];
+        let mut grads = if GRAD {
+            vec![[0.0; 2]; n * nf]
+        } else {
+            Vec::new()
+        };
+        let kernel = AnyKernel::new(self.set.kernel, self.set.h);
+        let cmin = self.set.coverage_min;
+        let h = self.set.h;
+        let gchunk = if GRAD { chunk * nf } else { 0 };
+        let mut gsplit: Vec<&mut [Vec2]> = if GRAD {
+            grads.chunks_mut(gchunk.max(1)).collect()
+        } else {
+            Vec::new()
+        };
+        let nchunks = n.div_ceil(chunk.max(1));
+        gsplit.resize_with(nchunks, || &mut []);
+        coverage
+            .par_chunks_mut(chunk.max(1))
+            .zip(values.par_chunks_mut((chunk * nf).max(1)))
+            .zip(gsplit.into_par_iter())
+            .enumerate()
+            .for_each(|(c, ((cov, val), gr))| {
+                let k0 = c * chunk;
+                let mut pad = [0.0; NF];
+                for (kk, cv) in cov.iter_mut().enumerate() {
+                    let q = node(k0 + kk);
+                    let mut acc = A::zero();
+                    crate::with_kernel!(kernel, kern => {
+                        let mut visit = |j: usize| {
+                            let r = [q[0] - self.x[j], q[1] - self.z[j]];
+                            let d2 = r[0] * r[0] + r[1] * r[1];
+                            let f = if nf == NF {
+                                &self.vals[j * nf..j * nf + nf]
+                            } else {
+                                pad[..nf].copy_from_slice(&self.vals[j * nf..j * nf + nf]);
+                                &pad[..]
+                            };
+                            if self.h.is_empty() {
+                                if d2 < 4.0 * h * h {
+                                    let d = d2.sqrt();
+                                    let (w, dw) = if GRAD { kern.w_and_dwdr_over_r(d) } else { (kern.w(d), 0.0) };
+                                    let v = self.vol[j];
+                                    acc.push(r, v * w, v * dw, f);
+                                }
+                            } else {
+                                let hj = self.h[j];
+                                if d2 < 4.0 * hj * hj {
+                                    let d = d2.sqrt();
+                                    let kj = AnyKernel::new(self.set.kernel, hj);
+                                    let (w, dw) = crate::with_kernel!(kj, kk => kk.w_and_dwdr_over_r(d));
+                                    let v = self.vol[j];
+                                    acc.push(r, v * w, v * dw, f);
+                                }
+                            }
+                        };
+                        if use_tree {
+                            let tree = self.tree.as_ref().expect("tree built");
+                            // The tree's radius is inclusive; the kernel is zero at 2h anyway.
+                            tree.within(q, self.support, |j, _| visit(j));
+                        } else {
+                            self.candidates(q, |lo, hi| {
+                                for j in lo..hi {
+                                    visit(j);
+                                }
+                            });
+                        }
+                    });
+                    let out = &mut val[kk * nf..kk * nf + nf];
+                    let gout: &mut [Vec2] = if GRAD { &mut gr[kk * nf..kk * nf + nf] } else { &mut [] };
+                    let mut obuf = [0.0; NF];
+                    let mut gbuf = [[0.0; 2]; NF];
+                    *cv = acc.done(nf, h, cmin, &mut obuf, &mut gbuf);
+                    out.copy_from_slice(&obuf[..nf]);
+                    if GRAD {
+                        gout.copy_from_slice(&gbuf[..nf]);
+                    }
+                }
+            });
+        Sampled {
+            nf,
+            coverage,
+            values,
+            grads,
+        }
+    }
+
+    /// Scatter particles `range` onto the nodes of `band` their support covers.
+    #[inline(never)]
+    fn scatter_range<
+        const NF: usize,
+        A: Accum<NF>,
+        const GRAD: bool,
+        const PER_H: bool,
+        K: Scaled,
+    >(
+        &self,
+        kern: K,
+        b: &Band,
+        range: std::ops::Range<usize>,
+        acc: &mut [A],
+    ) {
+        let nf = self.nf;
+        let mut pad = [0.0; NF];
+        for j in range {
+            let (xj, zj, v) = (self.x[j], self.z[j], self.vol[j]);
+            let kj = if PER_H { K::with_h(self.h[j]) } else { kern };
+            let rad = kj.support_radius();
+            let r2 = rad * rad;
+            let f: &[Real] = if nf == NF {
+                &self.vals[j * nf..j * nf + nf]
+            } else {
+                pad[..nf].copy_from_slice(&self.vals[j * nf..j * nf + nf]);
+                &pad[..]
+            };
+            // Node rows and columns by index arithmetic; `ceil_i`/`floor_i` avoid libm calls.
+            let ja = ceil_i((zj - rad - b.z0) / b.dz).max(b.j_lo as i64);
+            let jb = floor_i((zj + rad - b.z0) / b.dz).min(b.j_hi as i64);
+            for jj in ja..=jb {
+                let rz = b.z0 + jj as Real * b.dz - zj;
+                let rem = r2 - rz * rz;
+                if rem <= 0.0 {
+                    continue;
+                }
+                let half = rem.sqrt();
+                let ia = ceil_i((xj - half - b.x0) / b.dx).max(0);
+                let ib = floor_i((xj + half - b.x0) / b.dx).min(b.nx as i64 - 1);
+                if ib < ia {
+                    continue;
+                }
+                let row = (jj as usize - b.j_lo) * b.nx;
+                let cells = &mut acc[row + ia as usize..=row + ib as usize];
+                let rx0 = b.x0 + ia as Real * b.dx - xj;
+                if !GRAD && cells.len() <= SEG {
+                    // Kernel values of the whole segment first: a loop the compiler
+                    // vectorises (every node of [ia, ib] is inside the support by construction).
+                    let mut wbuf = [0.0; SEG];
+                    let m = cells.len();
+                    for (k, wv) in wbuf[..m].iter_mut().enumerate() {
+                        let rx = rx0 + k as Real * b.dx;
+                        *wv = v * kj.w((rx * rx + rz * rz).sqrt());
+                    }
+                    for (k, a) in cells.iter_mut().enumerate() {
+                        a.push([rx0 + k as Real * b.dx, rz], wbuf[k], 0.0, f);
+                    }
+                    continue;
+                }
+                let mut rx = rx0;
+                for a in cells {
+                    let d2 = rx * rx + rz * rz;
+                    if d2 < r2 {
+                        let d = d2.sqrt();
+                        let (w, dw) = if GRAD {
+                            kj.w_and_dwdr_over_r(d)
+                        } else {
+                            (kj.w(d), 0.0)
+                        };
+                        a.push([rx, rz], v * w, v * dw, f);
+                    }
+                    rx += b.dx;
+                }
+            }
+        }
+    }
+
+    /// Call `run(lo, hi)` for the particle ranges of the 3 × 3 cells around `q`.
+    #[inline(always)]
+    fn candidates(&self, q: Vec2, mut run: impl FnMut(usize, usize)) {
+        let fx = (q[0] - self.origin[0]) / self.support;
+        let fz = (q[1] - self.origin[1]) / self.support;
+        if fx < -1.0 || fz < -1.0 || fx >= self.nbx as Real + 1.0 || fz >= self.nbz as Real + 1.0 {
+            return;
+        }
+        let bx = fx.floor() as isize;
+        let bz = fz.floor() as isize;
+        let x0 = (bx - 1).max(0) as usize;
+        let x1 = ((bx + 1).min(self.nbx as isize - 1)) as usize;
+        for cz in (bz - 1).max(0)..=(bz + 1).min(self.nbz as isize - 1) {
+            let row = cz as usize * self.nbx;
+            // Cells of one row are contiguous in the sort: one range per row.
+            let lo = self.starts[row + x0] as usize;
+            let hi = self.starts[row + x1 + 1] as usize;
+            run(lo, hi);
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! The analysis stage: particles to Eulerian fields.
+//!
+//! ```text
+//! cloud (HDF5 / CSV / VTU / running solver) ─▶ interp (cell gather or kiddo tree)
+//!   ─▶ fields on named grids, gauges, profiles ─▶ derived (vorticity) ─▶ surface (Uₛ, breaking)
+//!   ─▶ average (time, phase; Welford) ─▶ output (NetCDF CF-1.8, VTK .vti/.vtp, figures)
+//! ```
+//! The same [`pipeline::Analyzer`] runs online inside `sphflume run` and offline in
+//! `sphflume analyze`, so both give the same fields.
+pub mod average;
+pub mod bench_field;
+pub mod cloud;
+pub mod derived;
+pub mod driver;
+pub mod grid;
+pub mod interp;
+pub mod pipeline;
+pub mod spec;
+pub mod surface;
+pub mod tree;
+pub mod willmott;

@@ -1,0 +1,1447 @@
+//! The analysis driver: one [`Analyzer`] takes frames (from the running solver or from
+//! stored snapshots) and writes everything the `[analysis]` table asks for.
+//!
+//! Per frame: interpolate on every grid and point set; vorticity both ways; the free
+//! surface and its Uₛ analysis; breaking detection; instantaneous outputs; time and phase
+//! accumulators. At the end: means, rms, wet fraction, ω of the mean velocity (Eq. 5 on
+//! time-averaged U, V), the mean surface, phase averages, the breaking frames and figures.
+// Without the netcdf or vtk feature some outputs, and the state kept for them, go unused.
+#![cfg_attr(not(all(feature = "netcdf", feature = "vtk")), allow(unused_variables, dead_code))]
+use super::average::{PhaseAverage, Welford};
+use super::cloud::Cloud;
+use super::derived;
+use super::grid::{Grid, PointSet};
+use super::interp::{Backend, Interpolator, Method, Sampled, Settings};
+use super::spec::AnalysisSpec;
+use super::surface::{self, BreakingEvent, BreakingTracker, SurfaceLine};
+use super::tree::PointTree;
+use crate::kernel::KernelKind;
+use crate::real::{Real, Vec2};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+#[cfg(feature = "netcdf")]
+use crate::output::netcdf::{NcFile, VarMeta};
+
+/// Errors of the analysis stage.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    /// Bad analysis input (a value out of range, a grid outside the data).
+    #[error("{0}")]
+    Input(String),
+    /// Writing an output failed.
+    #[error("{0}")]
+    Output(String),
+}
+
+/// What the analyzer needs besides the `[analysis]` table.
+#[derive(Debug, Clone)]
+pub struct Context {
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Smoothing length h (m) where particles carry none.
+    pub h: Real,
+    /// Particle spacing Σ (m): the default grid spacing.
+    pub spacing: Real,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Resolved scene (or analysis file) text, stored in every output.
+    pub provenance: String,
+}
+
+/// Names and metadata of the grid fields (index = position in the per-node field vector).
+pub const GRID_FIELDS: [(&str, &str, Option<&str>, &str); 7] = [
+    (
+        "u",
+        "m s-1",
+        Some("sea_water_x_velocity"),
+        "horizontal velocity U",
+    ),
+    (
+        "w",
+        "m s-1",
+        Some("upward_sea_water_velocity"),
+        "vertical velocity V",
+    ),
+    (
+        "p",
+        "Pa",
+        Some("sea_water_pressure_due_to_sea_water"),
+        "pressure",
+    ),
+    (
+        "omega",
+        "s-1",
+        None,
+        "vorticity dU/dz - dV/dx by grid differences (positive clockwise, x shoreward)",
+    ),
+    (
+        "omega_kernel",
+        "s-1",
+        None,
+        "vorticity dU/dz - dV/dx from interpolated kernel gradients",
+    ),
+    (
+        "us_map",
+        "m s-1",
+        None,
+        "surface-parallel velocity U cos(theta) + V sin(theta) in the near-surface band",
+    ),
+    (
+        "conv_map",
+        "m s-2",
+        None,
+        "surface-parallel convective acceleration Us dUs/ds in the near-surface band",
+    ),
+];
+const NGF: usize = GRID_FIELDS.len();
+
+/// One frame's fields on one grid: `GRID_FIELDS` order, then coverage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridFrame {
+    /// Time (s).
+    pub time: Real,
+    /// Fields in `GRID_FIELDS` order.
+    pub fields: Vec<Vec<Real>>,
+    /// Coverage Σ V W.
+    pub coverage: Vec<Real>,
+}
+
+/// What a finished analysis did (also `summary.json`).
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Summary {
+    /// Frames processed.
+    pub frames: u64,
+    /// Frames inside the averaging window.
+    pub averaged_frames: u64,
+    /// Breaking event, if seen.
+    pub breaking: Option<BreakingEvent>,
+    /// Times of the frames kept as before / during / after splash-down (s).
+    pub breaking_frames: Vec<Real>,
+    /// Files written (relative to the output directory).
+    pub files: Vec<String>,
+    /// Wall time per stage (s): interpolation, surface, averaging, writing.
+    pub seconds: [Real; 4],
+    /// Grid nodes interpolated in all.
+    pub grid_nodes: u64,
+}
+
+struct GridState {
+    grid: Grid,
+    mean: Option<Welford>,
+    phase: Option<PhaseAverage>,
+    #[cfg(feature = "netcdf")]
+    nc: Option<NcFile>,
+    nc_frames: usize,
+    vti: Vec<(Real, String)>,
+}
+
+struct PointState {
+    set: PointSet,
+    #[cfg(feature = "netcdf")]
+    nc: Option<NcFile>,
+    frames: usize,
+}
+
+struct SurfaceState {
+    grid: usize,
+    tracker: BreakingTracker,
+    #[cfg(feature = "netcdf")]
+    nc: Option<NcFile>,
+    frames: usize,
+    max_points: usize,
+    vtp: Vec<(Real, String)>,
+    /// Recent frames (grid fields and surface line), to pick the one T/4 before splash-down.
+    recent: VecDeque<(GridFrame, SurfaceLine)>,
+    /// Kept frames: before, during, after.
+    kept: Vec<(GridFrame, SurfaceLine)>,
+    after_due: Option<Real>,
+}
+
+/// The analysis of one run.
+pub struct Analyzer {
+    spec: AnalysisSpec,
+    ctx: Context,
+    set: Settings,
+    grids: Vec<GridState>,
+    points: Vec<PointState>,
+    surface: Option<SurfaceState>,
+    period: Option<Real>,
+    summary: Summary,
+    finished: bool,
+}
+
+fn out_err(e: String) -> AnalysisError {
+    AnalysisError::Output(e)
+}
+
+impl Analyzer {
+    /// Check `spec` and prepare the outputs under `ctx.out`.
+    pub fn new(spec: AnalysisSpec, ctx: Context) -> Result<Self, AnalysisError> {
+        let problems = spec.problems("analysis", ctx.spacing);
+        if !problems.is_empty() {
+            return Err(AnalysisError::Input(
+                problems
+                    .iter()
+                    .map(|p| format!("  - {p}"))
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+            ));
+        }
+        if spec.grids.is_empty() && spec.gauges.is_empty() && spec.profiles.is_empty() {
+            return Err(AnalysisError::Input(
+                "analysis: no grids, gauges or profiles: allowed at least one [[analysis.grids]], [[analysis.gauges]] or [[analysis.profiles]]".into(),
+            ));
+        }
+        std::fs::create_dir_all(&ctx.out)
+            .map_err(|e| out_err(format!("{}: {e}", ctx.out.display())))?;
+        let hdx = spec.hdx;
+        let set = Settings {
+            kernel: spec.kernel.unwrap_or(ctx.kernel),
+            h: hdx.map_or(ctx.h, |r| r * ctx.spacing),
+            method: spec.method,
+            coverage_min: spec.coverage_min,
+            gradients: true,
+        };
+        let period = spec.average.as_ref().map(|a| a.period);
+        let grids: Vec<GridState> = spec
+            .grids(ctx.spacing)
+            .into_iter()
+            .map(|grid| {
+                let n = grid.len();
+                GridState {
+                    mean: spec.average.as_ref().map(|_| Welford::new(n, NGF + 1)),
+                    phase: spec.average.as_ref().filter(|a| a.phase_bins > 0).map(|a| {
+                        PhaseAverage::new(
+                            a.period,
+                            a.reference_time.unwrap_or(a.start),
+                            a.phase_bins as usize,
+                            n,
+                            NGF + 1,
+                        )
+                    }),
+                    grid,
+                    #[cfg(feature = "netcdf")]
+                    nc: None,
+                    nc_frames: 0,
+                    vti: Vec::new(),
+                }
+            })
+            .collect();
+        let points = spec
+            .point_sets()
+            .into_iter()
+            .map(|set| PointState {
+                set,
+                #[cfg(feature = "netcdf")]
+                nc: None,
+                frames: 0,
+            })
+            .collect();
+        let surface = if spec.surface.enabled && !grids.is_empty() {
+            let gi = spec
+                .surface
+                .grid
+                .as_ref()
+                .and_then(|n| grids.iter().position(|g| &g.grid.name == n))
+                .unwrap_or(0);
+            let g = &grids[gi].grid;
+            Some(SurfaceState {
+                grid: gi,
+                tracker: BreakingTracker {
+                    detect_after: spec.surface.detect_after,
+                    min_back: 2.0 * g.spacing[0],
+                    min_cavity: 4.0 * g.spacing[0] * g.spacing[1],
+                    event: None,
+                },
+                #[cfg(feature = "netcdf")]
+                nc: None,
+                frames: 0,
+                max_points: 4 * (g.nx + g.nz),
+                vtp: Vec::new(),
+                recent: VecDeque::new(),
+                kept: Vec::new(),
+                after_due: None,
+            })
+        } else {
+            None
+        };
+        Ok(Self {
+            spec,
+            ctx,
+            set,
+            grids,
+            points,
+            surface,
+            period,
+            summary: Summary::default(),
+            finished: false,
+        })
+    }
+
+    /// Interpolation settings in use.
+    pub fn settings(&self) -> &Settings {
+        &self.set
+    }
+    /// The `[analysis]` table.
+    pub fn spec(&self) -> &AnalysisSpec {
+        &self.spec
+    }
+    /// The grids.
+    pub fn grids(&self) -> Vec<&Grid> {
+        self.grids.iter().map(|g| &g.grid).collect()
+    }
+    /// Time accumulator of grid `k` (fields in `GRID_FIELDS` order, then coverage).
+    pub fn mean_accumulator(&self, k: usize) -> Option<&Welford> {
+        self.grids[k].mean.as_ref()
+    }
+    /// Phase accumulator of grid `k`.
+    pub fn phase_accumulator(&self, k: usize) -> Option<&PhaseAverage> {
+        self.grids[k].phase.as_ref()
+    }
+    /// The breaking event so far.
+    pub fn breaking(&self) -> Option<BreakingEvent> {
+        self.surface.as_ref().and_then(|s| s.tracker.event)
+    }
+
+    fn instantaneous_due(&self) -> bool {
+        let every = self.spec.instantaneous_every.unwrap_or(1);
+        every > 0 && self.summary.frames % every == 0
+    }
+
+    /// Process one frame.
+    pub fn process(&mut self, cloud: &Cloud) -> Result<(), AnalysisError> {
+        let t0 = std::time::Instant::now();
+        let p = cloud.scalar("p");
+        let mut fields: Vec<&[Real]> = Vec::new();
+        let u: Vec<Real> = cloud.vel.iter().map(|v| v[0]).collect();
+        let w: Vec<Real> = cloud.vel.iter().map(|v| v[1]).collect();
+        fields.push(&u);
+        fields.push(&w);
+        if let Some(p) = p {
+            fields.push(p);
+        }
+        let nf = fields.len();
+        let interp = Interpolator::new(
+            self.set,
+            &cloud.pos,
+            &cloud.vol,
+            cloud.h.as_deref(),
+            &fields,
+            true,
+        );
+        let mut frames: Vec<GridFrame> = self
+            .grids
+            .iter()
+            .map(|gs| {
+                let mut f = grid_frame(&interp, &gs.grid, nf, self.spec.backend);
+                f.time = cloud.time;
+                f
+            })
+            .collect();
+        if self.summary.frames == 0 {
+            for (gs, f) in self.grids.iter().zip(&frames) {
+                if f.coverage.iter().all(|&c| c < self.set.coverage_min) {
+                    return Err(AnalysisError::Input(format!(
+                        "analysis.grids '{}': x = [{}, {}], z = [{}, {}] holds no particle of the first frame (t = {} s): allowed a grid overlapping the fluid",
+                        gs.grid.name,
+                        gs.grid.x(0),
+                        gs.grid.x(gs.grid.nx - 1),
+                        gs.grid.z(0),
+                        gs.grid.z(gs.grid.nz - 1),
+                        cloud.time
+                    )));
+                }
+            }
+        }
+        let point_samples: Vec<Sampled> = self
+            .points
+            .iter()
+            .map(|ps| interp.at_points(&ps.set.points, Backend::Auto))
+            .collect();
+        self.summary.seconds[0] += t0.elapsed().as_secs_f64();
+        self.summary.grid_nodes += self.grids.iter().map(|g| g.grid.len() as u64).sum::<u64>();
+
+        // Free surface.
+        let t1 = std::time::Instant::now();
+        let mut line = None;
+        if let Some(ss) = &mut self.surface {
+            let g = &self.grids[ss.grid].grid;
+            let f = &mut frames[ss.grid];
+            let lines = surface::contours(g, &f.coverage, self.spec.surface.level);
+            let splash = ss.tracker.update(cloud.time, &lines);
+            if let Some(main) = surface::main_surface(&lines) {
+                let ds = self.spec.surface.ds.unwrap_or(g.spacing[0]);
+                let sl = surface::along(
+                    &main,
+                    ds,
+                    self.spec.surface.depth,
+                    self.spec.surface.smoothing.unwrap_or(2.0 * self.set.h),
+                    |pts| {
+                        let s = interp.at_points(pts, Backend::Auto);
+                        (0..pts.len())
+                            .map(|k| [s.values[k * s.nf], s.values[k * s.nf + 1]])
+                            .collect()
+                    },
+                );
+                surface_maps(g, f, &sl, self.spec.surface.band);
+                line = Some(sl);
+            }
+            if let (Some(period), Some(sl)) = (self.period, &line) {
+                keep_breaking_frames(ss, period, cloud.time, f, sl, splash);
+            }
+        }
+        self.summary.seconds[1] += t1.elapsed().as_secs_f64();
+
+        // Averages.
+        let t2 = std::time::Instant::now();
+        let in_window = self
+            .spec
+            .average
+            .as_ref()
+            .is_some_and(|a| a.contains(cloud.time));
+        if in_window {
+            self.summary.averaged_frames += 1;
+            for (gs, f) in self.grids.iter_mut().zip(&frames) {
+                let mut all: Vec<&[Real]> = f.fields.iter().map(|v| v.as_slice()).collect();
+                all.push(&f.coverage);
+                if let Some(m) = &mut gs.mean {
+                    m.add(&all);
+                }
+                if let Some(ph) = &mut gs.phase {
+                    ph.add(cloud.time, &all);
+                }
+            }
+        }
+        self.summary.seconds[2] += t2.elapsed().as_secs_f64();
+
+        // Instantaneous outputs.
+        let t3 = std::time::Instant::now();
+        if self.instantaneous_due() {
+            self.write_instantaneous(cloud.time, &frames, &point_samples, line.as_ref())?;
+        }
+        self.summary.seconds[3] += t3.elapsed().as_secs_f64();
+        self.summary.frames += 1;
+        Ok(())
+    }
+
+    #[allow(unused_variables)]
+    fn write_instantaneous(
+        &mut self,
+        t: Real,
+        frames: &[GridFrame],
+        points: &[Sampled],
+        line: Option<&SurfaceLine>,
+    ) -> Result<(), AnalysisError> {
+        let out = self.ctx.out.clone();
+        let prov = self.ctx.provenance.clone();
+        for (gs, f) in self.grids.iter_mut().zip(frames) {
+            let g = &gs.grid;
+            #[cfg(feature = "netcdf")]
+            {
+                if gs.nc.is_none() {
+                    let path = out.join(format!("grid_{}.nc", g.name));
+                    let mut nc = NcFile::create(
+                        &path,
+                        &format!("sphflume instantaneous fields on grid '{}'", g.name),
+                        &prov,
+                    )
+                    .map_err(out_err)?;
+                    define_grid(&mut nc, g, true, "").map_err(out_err)?;
+                    gs.nc = Some(nc);
+                }
+                let nc = gs.nc.as_mut().expect("created");
+                let k = gs.nc_frames;
+                nc.put("time", &[t], &[k], &[1]).map_err(out_err)?;
+                for (i, (name, ..)) in GRID_FIELDS.iter().enumerate() {
+                    nc.put(name, &f.fields[i], &[k, 0, 0], &[1, g.nz, g.nx])
+                        .map_err(out_err)?;
+                }
+                nc.put("coverage", &f.coverage, &[k, 0, 0], &[1, g.nz, g.nx])
+                    .map_err(out_err)?;
+                gs.nc_frames += 1;
+            }
+            #[cfg(feature = "vtk")]
+            {
+                let dir = out.join(format!("vti_{}", g.name));
+                std::fs::create_dir_all(&dir)
+                    .map_err(|e| out_err(format!("{}: {e}", dir.display())))?;
+                let name = format!("frame_{:06}.vti", gs.vti.len());
+                crate::output::grid_vtk::write_vti(
+                    &dir.join(&name),
+                    g,
+                    &frame_fields(f),
+                    &format!("t = {t}"),
+                )
+                .map_err(out_err)?;
+                gs.vti.push((t, format!("vti_{}/{name}", g.name)));
+                crate::output::vtk::write_pvd(
+                    &out.join(format!("grid_{}.pvd", g.name)),
+                    &gs.vti,
+                    &prov,
+                )
+                .map_err(out_err)?;
+            }
+        }
+        #[cfg(feature = "netcdf")]
+        for (ps, s) in self.points.iter_mut().zip(points) {
+            if ps.nc.is_none() {
+                let path = out.join(format!("{}.nc", ps.set.name));
+                let mut nc = NcFile::create(
+                    &path,
+                    &format!("sphflume time series at '{}'", ps.set.name),
+                    &prov,
+                )
+                .map_err(out_err)?;
+                define_points(&mut nc, &ps.set).map_err(out_err)?;
+                ps.nc = Some(nc);
+            }
+            let nc = ps.nc.as_mut().expect("created");
+            let n = ps.set.points.len();
+            let k = ps.frames;
+            nc.put("time", &[t], &[k], &[1]).map_err(out_err)?;
+            for (f, name) in ["u", "w", "p"].iter().enumerate() {
+                let v: Vec<Real> = if f < s.nf {
+                    s.field(f)
+                } else {
+                    vec![Real::NAN; n]
+                };
+                nc.put(name, &v, &[k, 0], &[1, n]).map_err(out_err)?;
+            }
+            nc.put("coverage", &s.coverage, &[k, 0], &[1, n])
+                .map_err(out_err)?;
+            ps.frames += 1;
+        }
+        if let (Some(ss), Some(sl)) = (&mut self.surface, line) {
+            #[cfg(feature = "netcdf")]
+            {
+                if ss.nc.is_none() {
+                    let path = out.join("surface.nc");
+                    let mut nc = NcFile::create(&path, "sphflume free-surface lines", &prov)
+                        .map_err(out_err)?;
+                    define_surface(&mut nc, ss.max_points).map_err(out_err)?;
+                    ss.nc = Some(nc);
+                }
+                let nc = ss.nc.as_mut().expect("created");
+                let k = ss.frames;
+                nc.put("time", &[t], &[k], &[1]).map_err(out_err)?;
+                let m = ss.max_points;
+                if sl.s.len() > m {
+                    tracing::warn!(
+                        "surface line of {} points truncated to {m} in surface.nc",
+                        sl.s.len()
+                    );
+                }
+                for (name, v) in surface_vars(sl) {
+                    let mut buf = vec![Real::NAN; m];
+                    let n = v.len().min(m);
+                    buf[..n].copy_from_slice(&v[..n]);
+                    nc.put(name, &buf, &[k, 0], &[1, m]).map_err(out_err)?;
+                }
+            }
+            #[cfg(feature = "vtk")]
+            {
+                let dir = out.join("vtp_surface");
+                std::fs::create_dir_all(&dir)
+                    .map_err(|e| out_err(format!("{}: {e}", dir.display())))?;
+                let name = format!("line_{:06}.vtp", ss.vtp.len());
+                let vars = surface_vars(sl);
+                let fields: Vec<(&str, &[Real])> = vars
+                    .iter()
+                    .filter(|(n, _)| *n != "x" && *n != "z")
+                    .map(|(n, v)| (*n, v.as_slice()))
+                    .collect();
+                crate::output::grid_vtk::write_vtp_line(
+                    &dir.join(&name),
+                    &sl.points,
+                    &fields,
+                    &format!("t = {t}"),
+                )
+                .map_err(out_err)?;
+                ss.vtp.push((t, format!("vtp_surface/{name}")));
+                crate::output::vtk::write_pvd(&out.join("surface.pvd"), &ss.vtp, &prov)
+                    .map_err(out_err)?;
+            }
+            ss.frames += 1;
+        }
+        Ok(())
+    }
+
+    /// Write the averages, the breaking frames, figures and `summary.json`; close every file.
+    /// Safe to call twice (the second call does nothing).
+    pub fn finish(&mut self) -> Result<Summary, AnalysisError> {
+        if self.finished {
+            return Ok(self.summary.clone());
+        }
+        self.finished = true;
+        let t3 = std::time::Instant::now();
+        let out = self.ctx.out.clone();
+        let prov = self.ctx.provenance.clone();
+        let mut files = Vec::new();
+        // Close the series first, so they are complete whatever follows.
+        #[cfg(feature = "netcdf")]
+        {
+            for gs in &mut self.grids {
+                if let Some(nc) = &mut gs.nc {
+                    nc.finish().map_err(out_err)?;
+                    files.push(format!("grid_{}.nc", gs.grid.name));
+                }
+            }
+            for ps in &mut self.points {
+                if let Some(nc) = &mut ps.nc {
+                    nc.finish().map_err(out_err)?;
+                    files.push(format!("{}.nc", ps.set.name));
+                }
+            }
+            if let Some(ss) = &mut self.surface {
+                if let Some(nc) = &mut ss.nc {
+                    nc.finish().map_err(out_err)?;
+                    files.push("surface.nc".into());
+                }
+            }
+        }
+        let mut mean_surface: Option<(usize, GridFrame, SurfaceLine)> = None;
+        for (gi, gs) in self.grids.iter().enumerate() {
+            let g = &gs.grid;
+            if let Some(m) = &gs.mean {
+                if m.samples == 0 {
+                    continue;
+                }
+                let mean = MeanFields::from(g, m);
+                if self.surface.as_ref().is_some_and(|s| s.grid == gi) {
+                    let lines = surface::contours(g, &mean.fields[NGF], self.spec.surface.level);
+                    if let Some(main) = surface::main_surface(&lines) {
+                        let ds = self.spec.surface.ds.unwrap_or(g.spacing[0]);
+                        let (u, w) = (&mean.fields[0], &mean.fields[1]);
+                        let sl = surface::along(
+                            &main,
+                            ds,
+                            self.spec.surface.depth,
+                            self.spec.surface.smoothing.unwrap_or(2.0 * self.set.h),
+                            |pts| {
+                                pts.iter()
+                                    .map(|&p| {
+                                        [surface::bilinear(g, u, p), surface::bilinear(g, w, p)]
+                                    })
+                                    .collect()
+                            },
+                        );
+                        let mut gf = GridFrame {
+                            time: 0.0,
+                            fields: mean.fields[..NGF].to_vec(),
+                            coverage: mean.fields[NGF].clone(),
+                        };
+                        surface_maps(g, &mut gf, &sl, self.spec.surface.band);
+                        mean_surface = Some((gi, gf, sl));
+                    }
+                }
+                let maps = mean_surface
+                    .as_ref()
+                    .filter(|(i, ..)| *i == gi)
+                    .map(|(_, gf, _)| gf);
+                #[cfg(feature = "netcdf")]
+                {
+                    let name = format!("mean_{}.nc", g.name);
+                    write_mean_nc(
+                        &out.join(&name),
+                        g,
+                        &mean,
+                        maps,
+                        self.spec.average.as_ref().expect("mean has a window"),
+                        &prov,
+                    )
+                    .map_err(out_err)?;
+                    files.push(name);
+                }
+                #[cfg(feature = "vtk")]
+                {
+                    let name = format!("mean_{}.vti", g.name);
+                    let mut list: Vec<(&str, &[Real])> = mean.named();
+                    if let Some(gf) = maps {
+                        list.push(("us_map", &gf.fields[5]));
+                        list.push(("conv_map", &gf.fields[6]));
+                    }
+                    crate::output::grid_vtk::write_vti(&out.join(&name), g, &list, "time mean")
+                        .map_err(out_err)?;
+                    files.push(name);
+                }
+                if self.spec.figures {
+                    let name = format!("fig7_mean_vorticity_{}", g.name);
+                    crate::output::figures::vorticity_map(
+                        &out.join(&name),
+                        g,
+                        &mean.omega_of_mean,
+                        &mean.fields[0],
+                        &mean.fields[1],
+                        &format!(
+                            "Time-mean vorticity of the mean flow, grid '{}' ({} samples)",
+                            g.name, m.samples
+                        ),
+                    )
+                    .map_err(out_err)?;
+                    files.push(format!("{name}.png"));
+                    files.push(format!("{name}.svg"));
+                }
+            }
+            if let Some(ph) = &gs.phase {
+                #[cfg(feature = "netcdf")]
+                {
+                    let name = format!("phase_{}.nc", g.name);
+                    write_phase_nc(&out.join(&name), g, ph, &prov).map_err(out_err)?;
+                    files.push(name);
+                }
+                #[cfg(feature = "vtk")]
+                {
+                    let mut entries = Vec::new();
+                    let dir = out.join(format!("vti_phase_{}", g.name));
+                    std::fs::create_dir_all(&dir)
+                        .map_err(|e| out_err(format!("{}: {e}", dir.display())))?;
+                    for (b, (acc, t)) in ph.bins.iter().zip(ph.phase_times()).enumerate() {
+                        let mean = MeanFields::from(g, acc);
+                        let file = format!("bin_{b:04}.vti");
+                        crate::output::grid_vtk::write_vti(
+                            &dir.join(&file),
+                            g,
+                            &mean.named(),
+                            &format!("phase {t} s"),
+                        )
+                        .map_err(out_err)?;
+                        entries.push((t, format!("vti_phase_{}/{file}", g.name)));
+                    }
+                    let pvd = format!("phase_{}.pvd", g.name);
+                    crate::output::vtk::write_pvd(&out.join(&pvd), &entries, &prov)
+                        .map_err(out_err)?;
+                    files.push(pvd);
+                }
+            }
+        }
+        if let Some(ss) = &self.surface {
+            let g = &self.grids[ss.grid].grid;
+            self.summary.breaking = ss.tracker.event;
+            self.summary.breaking_frames = ss.kept.iter().map(|(f, _)| f.time).collect();
+            #[cfg(feature = "netcdf")]
+            if !ss.kept.is_empty() {
+                write_breaking_nc(&out.join("breaking.nc"), g, &ss.kept, &prov).map_err(out_err)?;
+                files.push("breaking.nc".into());
+            }
+            if self.spec.figures {
+                let mut curves: Vec<(String, &SurfaceLine)> = ss
+                    .kept
+                    .iter()
+                    .zip(["before", "during", "after"])
+                    .map(|((f, l), tag)| (format!("{tag} splash-down, t = {:.3} s", f.time), l))
+                    .collect();
+                if let Some((_, _, l)) = &mean_surface {
+                    curves.push(("time mean".into(), l));
+                }
+                if !curves.is_empty() {
+                    let name = "fig10_surface_velocity";
+                    crate::output::figures::surface_curves(
+                        &out.join(name),
+                        &curves,
+                        "Surface-parallel velocity and convective acceleration",
+                    )
+                    .map_err(out_err)?;
+                    files.push(format!("{name}.png"));
+                    files.push(format!("{name}.svg"));
+                }
+            }
+            let _ = g;
+        }
+        #[cfg(feature = "vtk")]
+        {
+            for gs in &self.grids {
+                if !gs.vti.is_empty() {
+                    files.push(format!("grid_{}.pvd", gs.grid.name));
+                }
+            }
+            if self.surface.as_ref().is_some_and(|s| !s.vtp.is_empty()) {
+                files.push("surface.pvd".into());
+            }
+        }
+        self.summary.seconds[3] += t3.elapsed().as_secs_f64();
+        self.summary.files = files;
+        let json = serde_json::to_string_pretty(&self.summary).expect("summary serialises");
+        crate::output::write_atomic(&out.join("summary.json"), json.as_bytes())
+            .map_err(|e| out_err(format!("{}: {e}", out.join("summary.json").display())))?;
+        Ok(self.summary.clone())
+    }
+}
+
+/// Interpolate one frame on grid `g` (fields u, w[, p] first in the interpolator), with
+/// vorticity both ways; the surface maps are left NaN.
+pub fn grid_frame(interp: &Interpolator, g: &Grid, nf: usize, backend: Backend) -> GridFrame {
+    let s = interp.on_grid(g, backend);
+    let mut fields = vec![vec![Real::NAN; g.len()]; NGF];
+    fields[0] = s.field(0);
+    fields[1] = s.field(1);
+    if nf > 2 {
+        fields[2] = s.field(2);
+    }
+    fields[3] = derived::vorticity(g, &fields[0], &fields[1]);
+    let (gu, gw) = (s.grad(0), s.grad(1));
+    fields[4] = gu.iter().zip(&gw).map(|(a, b)| a[1] - b[0]).collect();
+    GridFrame {
+        time: 0.0,
+        fields,
+        coverage: s.coverage,
+    }
+}
+
+/// One frame on one grid as a NetCDF file (the one-shot `sphflume interpolate`).
+#[cfg(feature = "netcdf")]
+pub fn write_frame_nc(path: &Path, g: &Grid, f: &GridFrame, prov: &str) -> Result<(), String> {
+    let mut nc = NcFile::create(path, &format!("sphflume fields on grid '{}'", g.name), prov)?;
+    define_grid(&mut nc, g, true, "")?;
+    nc.put("time", &[f.time], &[0], &[1])?;
+    for (i, (name, ..)) in GRID_FIELDS.iter().enumerate() {
+        nc.put(name, &f.fields[i], &[0, 0, 0], &[1, g.nz, g.nx])?;
+    }
+    nc.put("coverage", &f.coverage, &[0, 0, 0], &[1, g.nz, g.nx])?;
+    nc.finish()
+}
+
+/// The fields of a frame as (name, values), for VTK.
+pub fn frame_fields(f: &GridFrame) -> Vec<(&'static str, &[Real])> {
+    let mut v: Vec<(&str, &[Real])> = GRID_FIELDS
+        .iter()
+        .zip(&f.fields)
+        .map(|((n, ..), x)| (*n, x.as_slice()))
+        .collect();
+    v.push(("coverage", &f.coverage));
+    v
+}
+
+/// Keep the frame T/4 before, at and T/10 after splash-down (De Padova et al. 2018, §5).
+fn keep_breaking_frames(
+    ss: &mut SurfaceState,
+    period: Real,
+    t: Real,
+    f: &GridFrame,
+    sl: &SurfaceLine,
+    splash: bool,
+) {
+    if splash && ss.kept.is_empty() {
+        let target = t - period / 4.0;
+        let before = ss
+            .recent
+            .iter()
+            .min_by(|a, b| {
+                (a.0.time - target)
+                    .abs()
+                    .total_cmp(&(b.0.time - target).abs())
+            })
+            .cloned();
+        if let Some(b) = before {
+            ss.kept.push(b);
+        } else {
+            tracing::warn!(
+                "no frame T/4 before splash-down at t = {t} s: the run started too late"
+            );
+        }
+        ss.kept.push((f.clone(), sl.clone()));
+        ss.after_due = Some(t + period / 10.0);
+    } else if let Some(due) = ss.after_due {
+        if t >= due - 1e-9 {
+            ss.kept.push((f.clone(), sl.clone()));
+            ss.after_due = None;
+        }
+    }
+    if ss.tracker.event.is_none_or(|e| e.t_splash.is_none()) {
+        ss.recent.push_back((f.clone(), sl.clone()));
+        while ss
+            .recent
+            .front()
+            .is_some_and(|(g, _)| g.time < t - 0.3 * period)
+        {
+            ss.recent.pop_front();
+        }
+    } else {
+        ss.recent.clear();
+    }
+}
+
+/// The Fig. 9b map form: on wet nodes within `band` of the surface, θ from the nearest
+/// surface point, Uₛ = U cos θ + V sin θ and Uₛ ∂Uₛ/∂s with ∂/∂s = cos θ ∂/∂x + sin θ ∂/∂z.
+fn surface_maps(g: &Grid, f: &mut GridFrame, sl: &SurfaceLine, band: Real) {
+    let tree = PointTree::new(&sl.points);
+    let n = g.len();
+    let mut us = vec![Real::NAN; n];
+    let mut th = vec![Real::NAN; n];
+    for k in 0..n {
+        let (u, w) = (f.fields[0][k], f.fields[1][k]);
+        if !(u.is_finite() && w.is_finite()) {
+            continue;
+        }
+        if let Some((i, d2)) = tree.nearest(g.node(k)) {
+            if d2 <= band * band {
+                let t = sl.theta[i];
+                th[k] = t;
+                us[k] = u * t.cos() + w * t.sin();
+            }
+        }
+    }
+    let (dx, dz) = derived::gradient(g, &us);
+    f.fields[6] = (0..n)
+        .map(|k| us[k] * (th[k].cos() * dx[k] + th[k].sin() * dz[k]))
+        .collect();
+    f.fields[5] = us;
+}
+
+fn surface_vars(sl: &SurfaceLine) -> Vec<(&'static str, Vec<Real>)> {
+    vec![
+        ("s", sl.s.clone()),
+        ("x", sl.points.iter().map(|p| p[0]).collect()),
+        ("z", sl.points.iter().map(|p| p[1]).collect()),
+        ("theta", sl.theta.clone()),
+        ("u", sl.u.clone()),
+        ("w", sl.w.clone()),
+        ("us", sl.us.clone()),
+        ("dus_ds", sl.dus_ds.clone()),
+        ("conv", sl.conv.clone()),
+    ]
+}
+
+/// Time-mean fields of one accumulator.
+pub struct MeanFields {
+    /// Means in `GRID_FIELDS` order, then mean coverage.
+    pub fields: Vec<Vec<Real>>,
+    /// rms about the mean, same order.
+    pub rms: Vec<Vec<Real>>,
+    /// Fraction of samples in which the node was wet.
+    pub wet_fraction: Vec<Real>,
+    /// Wet samples per node.
+    pub counts: Vec<Real>,
+    /// ω of the mean velocity: Eq. 5 applied to time-averaged U, V (the paper's Fig. 7).
+    pub omega_of_mean: Vec<Real>,
+}
+
+impl MeanFields {
+    /// From an accumulator holding `GRID_FIELDS` then coverage.
+    pub fn from(g: &Grid, m: &Welford) -> Self {
+        let fields: Vec<Vec<Real>> = (0..m.nf).map(|f| m.mean(f)).collect();
+        let rms = (0..m.nf).map(|f| m.rms(f)).collect();
+        let omega_of_mean = derived::vorticity(g, &fields[0], &fields[1]);
+        Self {
+            wet_fraction: m.wet_fraction(0),
+            counts: m.counts(0).iter().map(|&c| c as Real).collect(),
+            fields,
+            rms,
+            omega_of_mean,
+        }
+    }
+    /// (name, values) for VTK.
+    pub fn named(&self) -> Vec<(&'static str, &[Real])> {
+        vec![
+            ("u", &self.fields[0]),
+            ("w", &self.fields[1]),
+            ("p", &self.fields[2]),
+            ("omega_mean", &self.fields[3]),
+            ("omega", &self.omega_of_mean),
+            ("coverage", &self.fields[NGF]),
+            ("u_rms", &self.rms[0]),
+            ("w_rms", &self.rms[1]),
+            ("wet_fraction", &self.wet_fraction),
+            ("counts", &self.counts),
+        ]
+    }
+}
+
+#[cfg(feature = "netcdf")]
+fn meta<'a>(units: &'a str, standard_name: Option<&'a str>, long_name: &'a str) -> VarMeta<'a> {
+    VarMeta {
+        units,
+        standard_name,
+        long_name,
+        cell_methods: None,
+    }
+}
+
+/// x, z (and an unlimited time when `time`) coordinates of a grid file.
+#[cfg(feature = "netcdf")]
+fn define_grid(nc: &mut NcFile, g: &Grid, time: bool, cell_methods: &str) -> Result<(), String> {
+    nc.dim("x", Some(g.nx))?;
+    nc.dim("z", Some(g.nz))?;
+    nc.coord(
+        "x",
+        &g.xs(),
+        "X",
+        meta(
+            "m",
+            Some("projection_x_coordinate"),
+            "distance from the paddle",
+        ),
+    )?;
+    nc.coord(
+        "z",
+        &g.zs(),
+        "Z",
+        meta(
+            "m",
+            Some("height_above_mean_sea_level"),
+            "height above still water",
+        ),
+    )?;
+    nc.var_attr("z", "positive", "up")?;
+    if time {
+        nc.dim("time", None)?;
+        nc.coord("time", &[], "T", meta("s", Some("time"), "simulated time"))?;
+        for (name, units, std, long) in GRID_FIELDS {
+            nc.var(
+                name,
+                &["time", "z", "x"],
+                meta(units, std, long),
+                Some(&[1, g.nz, g.nx]),
+            )?;
+        }
+        nc.var(
+            "coverage",
+            &["time", "z", "x"],
+            meta(
+                "1",
+                None,
+                "kernel coverage sum_j V_j W_ij (1 inside the fluid, 1/2 at the surface)",
+            ),
+            Some(&[1, g.nz, g.nx]),
+        )?;
+    }
+    let _ = cell_methods;
+    Ok(())
+}
+
+#[cfg(feature = "netcdf")]
+fn define_points(nc: &mut NcFile, set: &PointSet) -> Result<(), String> {
+    let n = set.points.len();
+    nc.dim("station", Some(n))?;
+    nc.dim("time", None)?;
+    nc.coord("time", &[], "T", meta("s", Some("time"), "simulated time"))?;
+    nc.var(
+        "x",
+        &["station"],
+        meta("m", Some("projection_x_coordinate"), "station x"),
+        None,
+    )?;
+    nc.var(
+        "z",
+        &["station"],
+        meta("m", Some("height_above_mean_sea_level"), "station z"),
+        None,
+    )?;
+    nc.put(
+        "x",
+        &set.points.iter().map(|p| p[0]).collect::<Vec<_>>(),
+        &[0],
+        &[n],
+    )?;
+    nc.put(
+        "z",
+        &set.points.iter().map(|p| p[1]).collect::<Vec<_>>(),
+        &[0],
+        &[n],
+    )?;
+    for (name, units, std, long) in &GRID_FIELDS[..3] {
+        nc.var(
+            name,
+            &["time", "station"],
+            meta(units, *std, long),
+            Some(&[64, n]),
+        )?;
+        nc.var_attr(name, "coordinates", "x z")?;
+    }
+    nc.var(
+        "coverage",
+        &["time", "station"],
+        meta("1", None, "kernel coverage"),
+        Some(&[64, n]),
+    )?;
+    nc.global_attr("featureType", "timeSeries")
+}
+
+#[cfg(feature = "netcdf")]
+fn define_surface(nc: &mut NcFile, m: usize) -> Result<(), String> {
+    nc.dim("time", None)?;
+    nc.dim("point", Some(m))?;
+    nc.coord("time", &[], "T", meta("s", Some("time"), "simulated time"))?;
+    for (name, units, long) in SURFACE_VARS {
+        nc.var(
+            name,
+            &["time", "point"],
+            meta(units, None, long),
+            Some(&[1, m]),
+        )?;
+    }
+    Ok(())
+}
+
+const SURFACE_VARS: [(&str, &str, &str); 9] = [
+    ("s", "m", "arc length along the free surface"),
+    ("x", "m", "surface point x"),
+    ("z", "m", "surface point z"),
+    (
+        "theta",
+        "rad",
+        "tangent angle of the surface from the x axis",
+    ),
+    ("u", "m s-1", "U sampled below the surface"),
+    ("w", "m s-1", "V sampled below the surface"),
+    (
+        "us",
+        "m s-1",
+        "surface-parallel velocity Us = U cos(theta) + V sin(theta)",
+    ),
+    ("dus_ds", "s-1", "dUs/ds"),
+    ("conv", "m s-2", "convective acceleration Us dUs/ds"),
+];
+
+#[cfg(feature = "netcdf")]
+fn write_mean_nc(
+    path: &Path,
+    g: &Grid,
+    m: &MeanFields,
+    maps: Option<&GridFrame>,
+    a: &super::spec::AverageSpec,
+    prov: &str,
+) -> Result<(), String> {
+    let mut nc = NcFile::create(
+        path,
+        &format!("sphflume time-mean fields on grid '{}'", g.name),
+        prov,
+    )?;
+    define_grid(&mut nc, g, false, "time: mean")?;
+    nc.global_attr(
+        "averaging_window",
+        &format!(
+            "{} s to {} s ({} periods of {} s); wet-conditional means",
+            a.start,
+            a.end(),
+            a.periods,
+            a.period
+        ),
+    )?;
+    let chunk = [g.nz, g.nx];
+    let put = |nc: &mut NcFile, name: &str, v: &[Real], md: VarMeta| -> Result<(), String> {
+        nc.var(name, &["z", "x"], md, Some(&chunk))?;
+        nc.put(name, v, &[0, 0], &[g.nz, g.nx])
+    };
+    let cm = |units, std, long| VarMeta {
+        units,
+        standard_name: std,
+        long_name: long,
+        cell_methods: Some("time: mean"),
+    };
+    put(
+        &mut nc,
+        "u",
+        &m.fields[0],
+        cm("m s-1", Some("sea_water_x_velocity"), "time-mean U"),
+    )?;
+    put(
+        &mut nc,
+        "w",
+        &m.fields[1],
+        cm("m s-1", Some("upward_sea_water_velocity"), "time-mean V"),
+    )?;
+    put(
+        &mut nc,
+        "p",
+        &m.fields[2],
+        cm(
+            "Pa",
+            Some("sea_water_pressure_due_to_sea_water"),
+            "time-mean pressure",
+        ),
+    )?;
+    put(
+        &mut nc,
+        "omega",
+        &m.omega_of_mean,
+        cm(
+            "s-1",
+            None,
+            "vorticity of the time-mean velocity, dU/dz - dV/dx (Eq. 5; positive clockwise)",
+        ),
+    )?;
+    put(
+        &mut nc,
+        "omega_mean",
+        &m.fields[3],
+        cm(
+            "s-1",
+            None,
+            "time mean of the instantaneous vorticity (grid differences)",
+        ),
+    )?;
+    put(
+        &mut nc,
+        "omega_kernel_mean",
+        &m.fields[4],
+        cm(
+            "s-1",
+            None,
+            "time mean of the instantaneous vorticity (kernel gradients)",
+        ),
+    )?;
+    put(
+        &mut nc,
+        "coverage",
+        &m.fields[NGF],
+        cm("1", None, "time-mean kernel coverage"),
+    )?;
+    put(
+        &mut nc,
+        "u_rms",
+        &m.rms[0],
+        cm("m s-1", None, "rms of U about its time mean"),
+    )?;
+    put(
+        &mut nc,
+        "w_rms",
+        &m.rms[1],
+        cm("m s-1", None, "rms of V about its time mean"),
+    )?;
+    put(
+        &mut nc,
+        "wet_fraction",
+        &m.wet_fraction,
+        cm("1", None, "fraction of samples in which the node was wet"),
+    )?;
+    put(
+        &mut nc,
+        "counts",
+        &m.counts,
+        cm("1", None, "wet samples per node"),
+    )?;
+    if let Some(gf) = maps {
+        put(
+            &mut nc,
+            "us_map",
+            &gf.fields[5],
+            cm(
+                "m s-1",
+                None,
+                "Us of the mean flow along the mean surface, near-surface band",
+            ),
+        )?;
+        put(
+            &mut nc,
+            "conv_map",
+            &gf.fields[6],
+            cm(
+                "m s-2",
+                None,
+                "Us dUs/ds of the mean flow, near-surface band",
+            ),
+        )?;
+    }
+    nc.finish()
+}
+
+/// (name, field index, rms instead of mean, units, standard name, long name).
+type PhaseVar = (
+    &'static str,
+    usize,
+    bool,
+    &'static str,
+    Option<&'static str>,
+    &'static str,
+);
+
+#[cfg(feature = "netcdf")]
+fn write_phase_nc(path: &Path, g: &Grid, ph: &PhaseAverage, prov: &str) -> Result<(), String> {
+    let mut nc = NcFile::create(
+        path,
+        &format!("sphflume phase-averaged fields on grid '{}'", g.name),
+        prov,
+    )?;
+    define_grid(&mut nc, g, false, "")?;
+    let nb = ph.bins.len();
+    nc.dim("phase", Some(nb))?;
+    nc.coord(
+        "phase",
+        &ph.phase_times(),
+        "T",
+        meta(
+            "s",
+            None,
+            "time after the reference time within the period (bin centre)",
+        ),
+    )?;
+    nc.global_attr("period_s", &ph.period.to_string())?;
+    nc.global_attr("reference_time_s", &ph.reference_time.to_string())?;
+    let names: [PhaseVar; 8] = [
+        (
+            "u",
+            0,
+            false,
+            "m s-1",
+            Some("sea_water_x_velocity"),
+            "phase-mean U",
+        ),
+        (
+            "w",
+            1,
+            false,
+            "m s-1",
+            Some("upward_sea_water_velocity"),
+            "phase-mean V",
+        ),
+        (
+            "p",
+            2,
+            false,
+            "Pa",
+            Some("sea_water_pressure_due_to_sea_water"),
+            "phase-mean pressure",
+        ),
+        (
+            "omega",
+            3,
+            false,
+            "s-1",
+            None,
+            "phase-mean vorticity (grid differences)",
+        ),
+        ("coverage", NGF, false, "1", None, "phase-mean coverage"),
+        (
+            "u_rms",
+            0,
+            true,
+            "m s-1",
+            None,
+            "rms of U about the phase mean (turbulent fluctuation estimate)",
+        ),
+        (
+            "w_rms",
+            1,
+            true,
+            "m s-1",
+            None,
+            "rms of V about the phase mean (turbulent fluctuation estimate)",
+        ),
+        (
+            "counts",
+            0,
+            false,
+            "1",
+            None,
+            "wet samples per node and bin",
+        ),
+    ];
+    for (name, _, _, units, std, long) in names {
+        nc.var(
+            name,
+            &["phase", "z", "x"],
+            meta(units, std, long),
+            Some(&[1, g.nz, g.nx]),
+        )?;
+    }
+    for (b, acc) in ph.bins.iter().enumerate() {
+        for (name, f, rms, ..) in names {
+            let v = if name == "counts" {
+                acc.counts(0).iter().map(|&c| c as Real).collect()
+            } else if rms {
+                acc.rms(f)
+            } else {
+                acc.mean(f)
+            };
+            nc.put(name, &v, &[b, 0, 0], &[1, g.nz, g.nx])?;
+        }
+    }
+    nc.finish()
+}
+
+#[cfg(feature = "netcdf")]
+fn write_breaking_nc(
+    path: &Path,
+    g: &Grid,
+    kept: &[(GridFrame, SurfaceLine)],
+    prov: &str,
+) -> Result<(), String> {
+    let mut nc = NcFile::create(
+        path,
+        "sphflume frames before (T/4), during and after (T/10) splash-down",
+        prov,
+    )?;
+    define_grid(&mut nc, g, false, "")?;
+    let n = kept.len();
+    nc.dim("event_frame", Some(n))?;
+    nc.var(
+        "time",
+        &["event_frame"],
+        meta(
+            "s",
+            Some("time"),
+            "time of the frame (before, during, after splash-down)",
+        ),
+        None,
+    )?;
+    nc.put(
+        "time",
+        &kept.iter().map(|(f, _)| f.time).collect::<Vec<_>>(),
+        &[0],
+        &[n],
+    )?;
+    for (name, units, std, long) in GRID_FIELDS {
+        nc.var(
+            name,
+            &["event_frame", "z", "x"],
+            meta(units, std, long),
+            Some(&[1, g.nz, g.nx]),
+        )?;
+    }
+    nc.var(
+        "coverage",
+        &["event_frame", "z", "x"],
+        meta("1", None, "kernel coverage"),
+        Some(&[1, g.nz, g.nx]),
+    )?;
+    let m = kept
+        .iter()
+        .map(|(_, l)| l.s.len())
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    nc.dim("point", Some(m))?;
+    for (name, units, long) in SURFACE_VARS {
+        nc.var(
+            &format!("surface_{name}"),
+            &["event_frame", "point"],
+            meta(units, None, long),
+            None,
+        )?;
+    }
+    for (k, (f, l)) in kept.iter().enumerate() {
+        for (i, (name, ..)) in GRID_FIELDS.iter().enumerate() {
+            nc.put(name, &f.fields[i], &[k, 0, 0], &[1, g.nz, g.nx])?;
+        }
+        nc.put("coverage", &f.coverage, &[k, 0, 0], &[1, g.nz, g.nx])?;
+        for (name, v) in surface_vars(l) {
+            let mut buf = vec![Real::NAN; m];
+            buf[..v.len()].copy_from_slice(&v);
+            nc.put(&format!("surface_{name}"), &buf, &[k, 0], &[1, m])?;
+        }
+    }
+    nc.finish()
+}
+
+/// Paths of the outputs an analysis writes under `out` (for messages and tests).
+pub fn output_dir(out: &Path) -> PathBuf {
+    out.to_path_buf()
+}
+
+/// Vec2 helper for tests and callers: the u, w pair of a sampled point.
+pub fn velocity_at(s: &Sampled, k: usize) -> Vec2 {
+    [s.values[k * s.nf], s.values[k * s.nf + 1]]
+}
+
+/// Interpolation settings from the context defaults and a method (for the one-shot CLI).
+pub fn settings(kernel: KernelKind, h: Real, method: Method, coverage_min: Real) -> Settings {
+    Settings {
+        kernel,
+        h,
+        method,
+        coverage_min,
+        gradients: true,
+    }
+}

@@ -1,0 +1,503 @@
+//! The free surface: contour lines of the coverage field by marching squares, the main
+//! surface ordered by arc length s, its tangent angle θ, the surface-parallel velocity
+//! Uₛ = U cos θ + V sin θ (De Padova et al. 2018, Eq. 6) sampled a depth δ below the surface
+//! along the normal, ∂Uₛ/∂s and the convective term Uₛ ∂Uₛ/∂s; overturning (breaking) and
+//! the closing of an air cavity under a plunging jet (splash-down).
+//!
+//! The surface is the level `level` (default ½) of the coverage Σ Vⱼ W: a half-space of
+//! particles of volume V gives ½ exactly at the edge of the particles' volumes, which is
+//! where a continuum surface sits (half a spacing above the top particle row).
+// Marching-squares corners and edges are indexed together.
+#![allow(clippy::needless_range_loop)]
+use super::grid::Grid;
+use crate::real::{Real, Vec2};
+use std::collections::HashMap;
+
+/// One contour line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contour {
+    /// Points, wet side on the left of the direction of travel.
+    pub points: Vec<Vec2>,
+    /// True for a closed loop.
+    pub closed: bool,
+}
+
+impl Contour {
+    /// Arc length.
+    pub fn length(&self) -> Real {
+        let mut l: Real = self.points.windows(2).map(|w| dist(w[0], w[1])).sum();
+        if self.closed && self.points.len() > 1 {
+            l += dist(self.points[0], self.points[self.points.len() - 1]);
+        }
+        l
+    }
+    /// Signed area (shoelace) of a closed loop: positive (counter-clockwise, wet on the left)
+    /// encloses fluid (a drop); negative encloses air (a cavity).
+    pub fn signed_area(&self) -> Real {
+        let n = self.points.len();
+        let mut a = 0.0;
+        for k in 0..n {
+            let p = self.points[k];
+            let q = self.points[(k + 1) % n];
+            a += p[0] * q[1] - q[0] * p[1];
+        }
+        0.5 * a
+    }
+    /// Mean of the points.
+    pub fn centroid(&self) -> Vec2 {
+        let n = self.points.len().max(1) as Real;
+        let s = self
+            .points
+            .iter()
+            .fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
+        [s[0] / n, s[1] / n]
+    }
+}
+
+#[inline]
+fn dist(a: Vec2, b: Vec2) -> Real {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// All contour lines of `field` at `level` on `grid` (values ≥ level are wet; NaN is dry).
+/// Saddle cells are resolved by the cell-centre mean.
+pub fn contours(grid: &Grid, field: &[Real], level: Real) -> Vec<Contour> {
+    let (nx, nz) = (grid.nx, grid.nz);
+    if nx < 2 || nz < 2 {
+        return Vec::new();
+    }
+    let val = |i: usize, j: usize| field[j * nx + i];
+    let wet = |v: Real| v >= level;
+    // Edge ids: horizontal edge (i,j)–(i+1,j) = 2(j·nx + i); vertical (i,j)–(i,j+1) = +1.
+    let hid = |i: usize, j: usize| 2 * (j * nx + i);
+    let vid = |i: usize, j: usize| 2 * (j * nx + i) + 1;
+    let cross = |a: Vec2, b: Vec2, fa: Real, fb: Real| {
+        let fa = if fa.is_nan() { 0.0 } else { fa };
+        let fb = if fb.is_nan() { 0.0 } else { fb };
+        let t = if fb != fa {
+            ((level - fa) / (fb - fa)).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+    };
+    let mut pos: HashMap<usize, Vec2> = HashMap::new();
+    // segment: start edge → end edge.
+    let mut next: HashMap<usize, usize> = HashMap::new();
+    let mut ends: std::collections::HashSet<usize> = std::collections::HashSet::new();
+    for j in 0..nz - 1 {
+        for i in 0..nx - 1 {
+            let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let v = c.map(|(a, b)| val(a, b));
+            let wv = v.map(wet);
+            if wv.iter().all(|&w| w) || wv.iter().all(|&w| !w) {
+                continue;
+            }
+            let edges = [hid(i, j), vid(i + 1, j), hid(i, j + 1), vid(i, j)];
+            // Crossings in counter-clockwise order: (edge, is wet→dry).
+            let mut xs: Vec<(usize, bool)> = Vec::with_capacity(4);
+            for e in 0..4 {
+                let (a, b) = (e, (e + 1) % 4);
+                if wv[a] != wv[b] {
+                    let id = edges[e];
+                    pos.entry(id).or_insert_with(|| {
+                        let pa = [grid.x(c[a].0), grid.z(c[a].1)];
+                        let pb = [grid.x(c[b].0), grid.z(c[b].1)];
+                        cross(pa, pb, v[a], v[b])
+                    });
+                    xs.push((id, wv[a]));
+                }
+            }
+            let mut link = |from: usize, to: usize| {
+                next.insert(from, to);
+                ends.insert(to);
+            };
+            if xs.len() == 2 {
+                let (a, b) = if xs[0].1 {
+                    (xs[0].0, xs[1].0)
+                } else {
+                    (xs[1].0, xs[0].0)
+                };
+                link(a, b);
+            } else if xs.len() == 4 {
+                let centre = v
+                    .iter()
+                    .map(|x| if x.is_nan() { 0.0 } else { *x })
+                    .sum::<Real>()
+                    / 4.0;
+                let centre_wet = wet(centre);
+                for k in 0..4 {
+                    if xs[k].1 {
+                        // A wet→dry crossing pairs with the next dry→wet crossing when the
+                        // centre is wet (dry corners cut off), else with the previous one.
+                        let b = if centre_wet {
+                            xs[(k + 1) % 4].0
+                        } else {
+                            xs[(k + 3) % 4].0
+                        };
+                        link(xs[k].0, b);
+                    }
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    let mut used: std::collections::HashSet<usize> = std::collections::HashSet::new();
+    let follow = |start: usize, used: &mut std::collections::HashSet<usize>| {
+        let mut pts = vec![pos[&start]];
+        let mut e = start;
+        let mut closed = false;
+        used.insert(e);
+        while let Some(&n) = next.get(&e) {
+            if n == start {
+                closed = true;
+                break;
+            }
+            if !used.insert(n) {
+                break;
+            }
+            pts.push(pos[&n]);
+            e = n;
+        }
+        Contour {
+            points: pts,
+            closed,
+        }
+    };
+    // Open lines start where no segment ends (the grid edge); sorted for a stable order.
+    let mut starts: Vec<usize> = next.keys().copied().filter(|k| !ends.contains(k)).collect();
+    starts.sort_unstable();
+    for s in starts {
+        out.push(follow(s, &mut used));
+    }
+    let mut rest: Vec<usize> = next.keys().copied().collect();
+    rest.sort_unstable();
+    for s in rest {
+        if !used.contains(&s) {
+            out.push(follow(s, &mut used));
+        }
+    }
+    out
+}
+
+/// The main surface: the longest open contour, turned so that x increases from its start
+/// (water then lies on the right, below a plain surface).
+pub fn main_surface(lines: &[Contour]) -> Option<Vec<Vec2>> {
+    let c = lines
+        .iter()
+        .filter(|c| !c.closed && c.points.len() >= 2)
+        .max_by(|a, b| a.length().total_cmp(&b.length()))?;
+    let mut p = c.points.clone();
+    p.reverse();
+    if p[p.len() - 1][0] < p[0][0] {
+        // A line whose wet side is above (a ceiling): keep x increasing anyway.
+        p.reverse();
+    }
+    Some(p)
+}
+
+/// Resample a polyline at equal arc-length steps of (at most) `ds`; returns (s, points).
+pub fn resample(points: &[Vec2], ds: Real) -> (Vec<Real>, Vec<Vec2>) {
+    let mut cum = vec![0.0];
+    for w in points.windows(2) {
+        cum.push(cum[cum.len() - 1] + dist(w[0], w[1]));
+    }
+    let total = *cum.last().unwrap_or(&0.0);
+    if points.len() < 2 || total <= 0.0 {
+        return (
+            vec![0.0; points.len().min(1)],
+            points.iter().take(1).copied().collect(),
+        );
+    }
+    let n = (total / ds).ceil().max(1.0) as usize;
+    let step = total / n as Real;
+    let mut s_out = Vec::with_capacity(n + 1);
+    let mut p_out = Vec::with_capacity(n + 1);
+    let mut k = 0;
+    for m in 0..=n {
+        let s = (m as Real * step).min(total);
+        while k + 2 < cum.len() && cum[k + 1] < s {
+            k += 1;
+        }
+        let seg = cum[k + 1] - cum[k];
+        let t = if seg > 0.0 {
+            ((s - cum[k]) / seg).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (a, b) = (points[k], points[k + 1]);
+        s_out.push(s);
+        p_out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+    }
+    (s_out, p_out)
+}
+
+/// Tangent angle θ (rad, from the +x axis, counter-clockwise) at every point, by central
+/// differences (one-sided at the ends).
+pub fn tangent_angles(p: &[Vec2]) -> Vec<Real> {
+    let n = p.len();
+    (0..n)
+        .map(|k| {
+            let a = p[k.saturating_sub(1)];
+            let b = p[(k + 1).min(n - 1)];
+            (b[1] - a[1]).atan2(b[0] - a[0])
+        })
+        .collect()
+}
+
+/// d f/ds by central differences on a non-uniform s (one-sided at the ends).
+pub fn derivative(s: &[Real], f: &[Real]) -> Vec<Real> {
+    let n = s.len();
+    (0..n)
+        .map(|k| {
+            if n < 2 {
+                return Real::NAN;
+            }
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            (f[b] - f[a]) / (s[b] - s[a])
+        })
+        .collect()
+}
+
+/// The surface-parallel analysis of one line.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SurfaceLine {
+    /// Arc length from the line's start (m).
+    pub s: Vec<Real>,
+    /// Surface points.
+    pub points: Vec<Vec2>,
+    /// Tangent angle θ (rad).
+    pub theta: Vec<Real>,
+    /// Where U, V were sampled: δ below the surface along the inward normal.
+    pub sample_points: Vec<Vec2>,
+    /// U there (m/s).
+    pub u: Vec<Real>,
+    /// V there (m/s).
+    pub w: Vec<Real>,
+    /// Uₛ = U cos θ + V sin θ (m/s).
+    pub us: Vec<Real>,
+    /// ∂Uₛ/∂s (1/s).
+    pub dus_ds: Vec<Real>,
+    /// Uₛ ∂Uₛ/∂s (m/s²).
+    pub conv: Vec<Real>,
+}
+
+/// Gaussian smoothing of `f` along s with standard deviation `sigma` (truncated at 3σ,
+/// renormalised near the ends); `sigma` ≤ 0 returns `f`.
+pub fn smooth_along(s: &[Real], f: &[Real], sigma: Real) -> Vec<Real> {
+    if sigma <= 0.0 {
+        return f.to_vec();
+    }
+    let n = s.len();
+    let mut out = vec![0.0; n];
+    let mut lo = 0;
+    for k in 0..n {
+        while s[k] - s[lo] > 3.0 * sigma {
+            lo += 1;
+        }
+        let (mut a, mut b) = (0.0, 0.0);
+        let mut j = lo;
+        while j < n && s[j] - s[k] <= 3.0 * sigma {
+            if f[j].is_finite() {
+                let wgt = (-0.5 * ((s[j] - s[k]) / sigma).powi(2)).exp();
+                a += wgt * f[j];
+                b += wgt;
+            }
+            j += 1;
+        }
+        out[k] = if b > 0.0 { a / b } else { Real::NAN };
+    }
+    out
+}
+
+/// Analyse `surface` (ordered, x increasing from its start): resample at `ds`, smooth along
+/// s over `smoothing` (m, Gaussian σ: the particle lattice makes the contour rough at the
+/// scale of Σ, and θ is a derivative of it), θ, sample velocities at depth `depth` below it
+/// with `sample` (points → (U, V)), Uₛ (smoothed the same way), ∂Uₛ/∂s, Uₛ∂Uₛ/∂s.
+pub fn along(
+    surface: &[Vec2],
+    ds: Real,
+    depth: Real,
+    smoothing: Real,
+    sample: impl Fn(&[Vec2]) -> Vec<Vec2>,
+) -> SurfaceLine {
+    let (s, raw) = resample(surface, ds);
+    let xs = smooth_along(&s, &raw.iter().map(|p| p[0]).collect::<Vec<_>>(), smoothing);
+    let zs = smooth_along(&s, &raw.iter().map(|p| p[1]).collect::<Vec<_>>(), smoothing);
+    let points: Vec<Vec2> = xs.iter().zip(&zs).map(|(&x, &z)| [x, z]).collect();
+    let theta = tangent_angles(&points);
+    // Water is on the right of the direction of travel: inward normal (sin θ, −cos θ).
+    let sample_points: Vec<Vec2> = points
+        .iter()
+        .zip(&theta)
+        .map(|(p, t)| [p[0] + depth * t.sin(), p[1] - depth * t.cos()])
+        .collect();
+    let uv = sample(&sample_points);
+    let u: Vec<Real> = uv.iter().map(|v| v[0]).collect();
+    let w: Vec<Real> = uv.iter().map(|v| v[1]).collect();
+    let us_raw: Vec<Real> = (0..points.len())
+        .map(|k| u[k] * theta[k].cos() + w[k] * theta[k].sin())
+        .collect();
+    let us = smooth_along(&s, &us_raw, smoothing);
+    let dus_ds = derivative(&s, &us);
+    let conv = us.iter().zip(&dus_ds).map(|(a, b)| a * b).collect();
+    SurfaceLine {
+        s,
+        points,
+        theta,
+        sample_points,
+        u,
+        w,
+        us,
+        dus_ds,
+        conv,
+    }
+}
+
+/// How far the line runs back in x after its running maximum (m), and where that maximum
+/// is: a line that overturns (a plunging front past vertical) runs back.
+pub fn overturn(points: &[Vec2]) -> (Real, Option<Vec2>) {
+    let mut best = 0.0;
+    let mut at = None;
+    let mut top = match points.first() {
+        Some(p) => *p,
+        None => return (0.0, None),
+    };
+    for p in points {
+        if p[0] > top[0] {
+            top = *p;
+        }
+        let back = top[0] - p[0];
+        if back > best {
+            best = back;
+            at = Some(top);
+        }
+    }
+    (best, at)
+}
+
+/// True if two non-adjacent segments of the polyline cross.
+pub fn self_intersects(p: &[Vec2]) -> bool {
+    let n = p.len();
+    let orient =
+        |a: Vec2, b: Vec2, c: Vec2| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    for i in 0..n.saturating_sub(1) {
+        let (a, b) = (p[i], p[i + 1]);
+        for j in i + 2..n.saturating_sub(1) {
+            let (c, d) = (p[j], p[j + 1]);
+            if a[0].max(b[0]) < c[0].min(d[0]) || c[0].max(d[0]) < a[0].min(b[0]) {
+                continue;
+            }
+            let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+            let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+            if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Air cavities: closed contours enclosing dry area larger than `min_area` (m²); centroid
+/// and area of each.
+pub fn cavities(lines: &[Contour], min_area: Real) -> Vec<(Vec2, Real)> {
+    lines
+        .iter()
+        .filter(|c| c.closed)
+        .filter_map(|c| {
+            let a = c.signed_area();
+            (a < -min_area).then(|| (c.centroid(), -a))
+        })
+        .collect()
+}
+
+/// A breaking event seen in a sequence of frames.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BreakingEvent {
+    /// Time the front face first turned vertical (s).
+    pub t_break: Real,
+    /// Where (the tip of the front face at that time), m.
+    pub x_break: Real,
+    /// z of that point, m.
+    pub z_break: Real,
+    /// Splash-down: the jet closed an air cavity (s); `None` if not seen.
+    pub t_splash: Option<Real>,
+    /// Cavity centroid x at splash-down (m).
+    pub x_splash: Option<Real>,
+    /// Cavity centroid z at splash-down (m).
+    pub z_splash: Option<Real>,
+}
+
+/// Follows the main surface from frame to frame and records the first breaking event after
+/// `detect_after`: overturning by more than `min_back` (m), then the first closed cavity
+/// (or a self-intersection of the line).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BreakingTracker {
+    /// Ignore frames before this time (s): the paddle ramp, the first waves.
+    pub detect_after: Real,
+    /// Smallest run-back in x that counts as overturning (m); two grid spacings by default.
+    pub min_back: Real,
+    /// Smallest cavity area (m²).
+    pub min_cavity: Real,
+    /// The event, once seen.
+    pub event: Option<BreakingEvent>,
+}
+
+impl BreakingTracker {
+    /// Update with the contours of the frame at `t`; returns true at the splash-down frame.
+    pub fn update(&mut self, t: Real, lines: &[Contour]) -> bool {
+        if t < self.detect_after {
+            return false;
+        }
+        let Some(main) = main_surface(lines) else {
+            return false;
+        };
+        match &mut self.event {
+            None => {
+                let (back, at) = overturn(&main);
+                if back >= self.min_back {
+                    let at = at.expect("run-back has a maximum");
+                    self.event = Some(BreakingEvent {
+                        t_break: t,
+                        x_break: at[0],
+                        z_break: at[1],
+                        t_splash: None,
+                        x_splash: None,
+                        z_splash: None,
+                    });
+                }
+                false
+            }
+            Some(e) if e.t_splash.is_none() => {
+                let cav = cavities(lines, self.min_cavity);
+                if let Some((c, _)) = cav.first() {
+                    e.t_splash = Some(t);
+                    e.x_splash = Some(c[0]);
+                    e.z_splash = Some(c[1]);
+                    true
+                } else if self_intersects(&main) {
+                    e.t_splash = Some(t);
+                    true
+                } else {
+                    false
+                }
+            }
+            _ => false,
+        }
+    }
+}
+
+/// Bilinear interpolation of a grid field at `p` (NaN outside or next to a dry node).
+pub fn bilinear(grid: &Grid, f: &[Real], p: Vec2) -> Real {
+    let fx = (p[0] - grid.origin[0]) / grid.spacing[0];
+    let fz = (p[1] - grid.origin[1]) / grid.spacing[1];
+    if !(fx >= 0.0 && fz >= 0.0) || fx > (grid.nx - 1) as Real || fz > (grid.nz - 1) as Real {
+        return Real::NAN;
+    }
+    let i = (fx.floor() as usize).min(grid.nx.saturating_sub(2));
+    let j = (fz.floor() as usize).min(grid.nz.saturating_sub(2));
+    let (tx, tz) = (fx - i as Real, fz - j as Real);
+    let at = |a: usize, b: usize| f[(j + b) * grid.nx + i + a];
+    (1.0 - tz) * ((1.0 - tx) * at(0, 0) + tx * at(1, 0))
+        + tz * ((1.0 - tx) * at(0, 1) + tx * at(1, 1))
+}

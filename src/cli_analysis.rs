@@ -1,0 +1,295 @@
+//! `sphflume interpolate` (one frame onto one grid) and `sphflume compare` (Willmott index).
+use crate::cli::CliError;
+use anyhow::{anyhow, Context, Result};
+use sphflume::analysis::cloud::ColumnMap;
+use sphflume::analysis::driver;
+use sphflume::analysis::grid::Grid;
+use sphflume::analysis::interp::{Backend, Interpolator, Method, Settings};
+use sphflume::analysis::pipeline;
+use sphflume::analysis::willmott::{self, Variant};
+use sphflume::kernel::KernelKind;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+fn input_err(e: impl Into<anyhow::Error>) -> anyhow::Error {
+    anyhow::Error::new(CliError::Input(e.into()))
+}
+
+/// Arguments of `interpolate`.
+pub struct InterpolateArgs {
+    pub input: PathBuf,
+    pub grid: String,
+    pub out: PathBuf,
+    pub vtk: Option<PathBuf>,
+    pub spacing: Option<f64>,
+    pub hdx: Option<f64>,
+    pub method: String,
+    pub backend: String,
+    pub frame: Option<usize>,
+    pub columns: Option<String>,
+    pub coverage_min: f64,
+    pub timings: bool,
+}
+
+fn parse_grid(text: &str) -> Result<Grid> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| {
+            input_err(anyhow!(
+                "--grid '{text}': expected six numbers x0,x1,dx,z0,z1,dz (m)"
+            ))
+        })?;
+    if v.len() != 6 {
+        return Err(input_err(anyhow!(
+            "--grid '{text}': expected six numbers x0,x1,dx,z0,z1,dz (m), found {}",
+            v.len()
+        )));
+    }
+    let ok =
+        v.iter().all(|x| x.is_finite()) && v[1] > v[0] && v[4] > v[3] && v[2] > 0.0 && v[5] > 0.0;
+    if !ok {
+        return Err(input_err(anyhow!(
+            "--grid '{text}': allowed x1 > x0, z1 > z0, dx > 0, dz > 0"
+        )));
+    }
+    let n = ((v[1] - v[0]) / v[2] + 1.0) * ((v[4] - v[3]) / v[5] + 1.0);
+    if n > sphflume::analysis::spec::MAX_GRID_NODES as f64 {
+        return Err(input_err(anyhow!(
+            "--grid '{text}': {n:.3e} nodes; allowed at most {}",
+            sphflume::analysis::spec::MAX_GRID_NODES
+        )));
+    }
+    Ok(Grid::new("grid", [v[0], v[1]], [v[3], v[4]], v[2], v[5]))
+}
+
+/// One frame onto one grid.
+pub fn interpolate(a: InterpolateArgs) -> Result<()> {
+    let method = match a.method.as_str() {
+        "shepard" => Method::Shepard,
+        "first-order" => Method::FirstOrder,
+        m => {
+            return Err(input_err(anyhow!(
+                "--method {m}: allowed shepard, first-order"
+            )))
+        }
+    };
+    let backend = match a.backend.as_str() {
+        "auto" => Backend::Auto,
+        "cells" => Backend::Cells,
+        "kiddo" => Backend::Kiddo,
+        b => {
+            return Err(input_err(anyhow!(
+                "--backend {b}: allowed auto, cells, kiddo"
+            )))
+        }
+    };
+    if !(a.coverage_min > 0.0 && a.coverage_min < 1.0) {
+        return Err(input_err(anyhow!(
+            "--coverage-min {}: allowed (0, 1)",
+            a.coverage_min
+        )));
+    }
+    if let Some(h) = a.hdx {
+        if !(h.is_finite() && (1.0..=4.0).contains(&h)) {
+            return Err(input_err(anyhow!("--hdx {h}: allowed [1.0, 4.0]")));
+        }
+    }
+    if let Some(s) = a.spacing {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(input_err(anyhow!("--spacing {s}: allowed > 0 (m)")));
+        }
+    }
+    let grid = parse_grid(&a.grid)?;
+    let columns = match &a.columns {
+        Some(c) => ColumnMap::parse(c).map_err(|e| input_err(anyhow!(e)))?,
+        None => ColumnMap::default(),
+    };
+    let t_read = Instant::now();
+    let source = driver::open_single(&a.input, &columns, a.spacing).map_err(input_err)?;
+    if source.is_empty() {
+        return Err(input_err(anyhow!("{}: no frames", a.input.display())));
+    }
+    let k = a.frame.unwrap_or(source.len() - 1);
+    if k >= source.len() {
+        return Err(input_err(anyhow!(
+            "--frame {k}: allowed 0..{}",
+            source.len() - 1
+        )));
+    }
+    let cloud = source.frame(k, &a.input).map_err(input_err)?;
+    let read_s = t_read.elapsed().as_secs_f64();
+    let defaults = driver::snapshot_defaults(&source);
+    let spacing = a
+        .spacing
+        .or(defaults.map(|d| d.2))
+        .unwrap_or_else(|| driver::spacing_from_volumes(&cloud));
+    let hdx = a.hdx.or(defaults.map(|d| d.1)).unwrap_or(1.5);
+    let kernel = defaults.map_or(KernelKind::WendlandC2, |d| d.0);
+    let set = Settings {
+        kernel,
+        h: hdx * spacing,
+        method,
+        coverage_min: a.coverage_min,
+        gradients: true,
+    };
+    let t_tree = Instant::now();
+    let u: Vec<f64> = cloud.vel.iter().map(|v| v[0]).collect();
+    let w: Vec<f64> = cloud.vel.iter().map(|v| v[1]).collect();
+    let mut fields: Vec<&[f64]> = vec![&u, &w];
+    if let Some(p) = cloud.scalar("p") {
+        fields.push(p);
+    }
+    let nf = fields.len();
+    let interp = Interpolator::new(
+        set,
+        &cloud.pos,
+        &cloud.vol,
+        cloud.h.as_deref(),
+        &fields,
+        matches!(backend, Backend::Kiddo),
+    );
+    let tree_s = t_tree.elapsed().as_secs_f64();
+    let t_query = Instant::now();
+    let mut frame = pipeline::grid_frame(&interp, &grid, nf, backend);
+    frame.time = cloud.time;
+    let query_s = t_query.elapsed().as_secs_f64();
+    let t_write = Instant::now();
+    let prov = format!(
+        "# sphflume interpolate --input {} --grid {} --method {} --backend {} (h = {} m, Σ = {} m)",
+        a.input.display(),
+        a.grid,
+        a.method,
+        a.backend,
+        set.h,
+        spacing
+    );
+    pipeline::write_frame_nc(&a.out, &grid, &frame, &prov)
+        .map_err(|e| anyhow!(e))
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    if let Some(v) = &a.vtk {
+        sphflume::output::grid_vtk::write_vti(v, &grid, &pipeline::frame_fields(&frame), &prov)
+            .map_err(|e| anyhow!(e))?;
+    }
+    let write_s = t_write.elapsed().as_secs_f64();
+    let wet = frame
+        .coverage
+        .iter()
+        .filter(|&&c| c >= a.coverage_min)
+        .count();
+    if a.timings {
+        println!(
+            "{}",
+            serde_json::json!({
+                "particles": cloud.len(),
+                "nodes": grid.len(),
+                "wet_nodes": wet,
+                "threads": rayon::current_num_threads(),
+                "method": a.method,
+                "backend": a.backend,
+                "read_s": read_s,
+                "tree_build_s": tree_s,
+                "query_s": query_s,
+                "write_s": write_s,
+                "nodes_per_s": grid.len() as f64 / query_s.max(1e-12),
+            })
+        );
+    }
+    tracing::info!(
+        particles = cloud.len(),
+        nodes = grid.len(),
+        wet,
+        "wrote {}",
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn read_series(path: &Path, column: Option<&str>) -> Result<(Vec<f64>, Vec<f64>)> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| input_err(anyhow!("{}: {e}", path.display())))?;
+    let headers: Vec<String> = rdr
+        .headers()
+        .map_err(|e| input_err(anyhow!("{}: header: {e}", path.display())))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let col = match column {
+        Some(c) => headers.iter().position(|h| h == c).ok_or_else(|| {
+            input_err(anyhow!(
+                "{}: header: expected a column '{c}', found {}",
+                path.display(),
+                headers.join(", ")
+            ))
+        })?,
+        None => 1,
+    };
+    if headers.len() < 2 || col == 0 {
+        return Err(input_err(anyhow!(
+            "{}: header: expected an abscissa column then a value column, found {}",
+            path.display(),
+            headers.join(", ")
+        )));
+    }
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for (k, rec) in rdr.records().enumerate() {
+        let rec =
+            rec.map_err(|e| input_err(anyhow!("{}: record {}: {e}", path.display(), k + 1)))?;
+        let num = |c: usize| -> Result<f64> {
+            let s = rec.get(c).unwrap_or("");
+            s.parse::<f64>().map_err(|_| {
+                input_err(anyhow!(
+                    "{}: line {}, column '{}': expected a number, found '{s}'",
+                    path.display(),
+                    k + 2,
+                    headers[c]
+                ))
+            })
+        };
+        xs.push(num(0)?);
+        ys.push(num(col)?);
+    }
+    if xs.is_empty() {
+        return Err(input_err(anyhow!(
+            "{}: expected at least one data line, found none",
+            path.display()
+        )));
+    }
+    if xs.windows(2).any(|w| w[1] < w[0]) {
+        return Err(input_err(anyhow!(
+            "{}: column '{}': expected ascending values",
+            path.display(),
+            headers[0]
+        )));
+    }
+    Ok((xs, ys))
+}
+
+/// Willmott's d (and RMSE, bias) as a JSON line.
+pub fn compare(model: &Path, measured: &Path, column: Option<&str>, variant: &str) -> Result<()> {
+    let variant = match variant {
+        "measured" => Variant::MeasuredMean,
+        "pooled" => Variant::PooledMean,
+        v => {
+            return Err(input_err(anyhow!(
+                "--variant {v}: allowed measured, pooled"
+            )))
+        }
+    };
+    let (mx, my) = read_series(model, column)?;
+    let (ox, oy) = read_series(measured, column)?;
+    let at: Vec<f64> = if mx == ox {
+        my.clone()
+    } else {
+        ox.iter()
+            .map(|&x| willmott::interp_at(&mx, &my, x))
+            .collect()
+    };
+    let s = willmott::skill(&at, &oy, variant);
+    println!("{}", serde_json::to_string(&s)?);
+    Ok(())
+}

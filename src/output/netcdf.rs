@@ -1,0 +1,214 @@
+//! NetCDF-4 files following CF-1.8, for xarray and every CF tool.
+//!
+//! Every file is written under a `.part.nc` name and renamed by [`NcFile::finish`], so a
+//! killed run never leaves a truncated file under the final name. netcdf-c serialises
+//! every call behind one lock: fields are computed in parallel and written here serially.
+use crate::real::Real;
+use std::path::{Path, PathBuf};
+
+/// A NetCDF file being written.
+pub struct NcFile {
+    file: Option<netcdf::FileMut>,
+    tmp: PathBuf,
+    path: PathBuf,
+}
+
+/// One variable's metadata.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct VarMeta<'a> {
+    /// UDUNITS string.
+    pub units: &'a str,
+    /// CF standard name, when one exists.
+    pub standard_name: Option<&'a str>,
+    /// Human-readable name.
+    pub long_name: &'a str,
+    /// CF cell_methods (e.g. `time: mean`).
+    pub cell_methods: Option<&'a str>,
+}
+
+fn err(path: &Path, what: &str, e: impl std::fmt::Display) -> String {
+    format!("{}: {what}: {e}", path.display())
+}
+
+impl NcFile {
+    /// Create with the CF global attributes; `scene` is the resolved scene (or analysis) TOML.
+    pub fn create(path: &Path, title: &str, scene: &str) -> Result<Self, String> {
+        let tmp = crate::snapshot::part_path(path);
+        let mut file = netcdf::create(&tmp).map_err(|e| err(&tmp, "create", e))?;
+        let history = format!(
+            "{} created by sphflume {}",
+            chrono_like_now(),
+            crate::VERSION
+        );
+        for (k, v) in [
+            ("Conventions", "CF-1.8"),
+            ("title", title),
+            ("institution", "sphflume"),
+            (
+                "source",
+                &format!(
+                    "sphflume {} (WCSPH, Lagrangian-to-Eulerian analysis)",
+                    crate::VERSION
+                ),
+            ),
+            ("history", &history),
+            ("references", "De Padova et al. (2018), Water 10, 387"),
+            ("scene", scene),
+        ] {
+            file.add_attribute(k, v).map_err(|e| err(&tmp, k, e))?;
+        }
+        Ok(Self {
+            file: Some(file),
+            tmp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn f(&mut self) -> &mut netcdf::FileMut {
+        self.file.as_mut().expect("file not finished")
+    }
+
+    /// A dimension; `None` = unlimited.
+    pub fn dim(&mut self, name: &str, len: Option<usize>) -> Result<(), String> {
+        let tmp = self.tmp.clone();
+        match len {
+            Some(n) => self.f().add_dimension(name, n).map(|_| ()),
+            None => self.f().add_unlimited_dimension(name).map(|_| ()),
+        }
+        .map_err(|e| err(&tmp, name, e))
+    }
+
+    /// A coordinate variable `name(name)` with CF axis and units; values written now
+    /// (empty for an unlimited time axis filled by [`NcFile::put`]).
+    pub fn coord(
+        &mut self,
+        name: &str,
+        values: &[Real],
+        axis: &str,
+        meta: VarMeta,
+    ) -> Result<(), String> {
+        self.var(name, &[name], meta, None)?;
+        let tmp = self.tmp.clone();
+        let mut v = self.f().variable_mut(name).expect("just added");
+        v.put_attribute("axis", axis)
+            .map_err(|e| err(&tmp, name, e))?;
+        if !values.is_empty() {
+            v.put_values(values, ..).map_err(|e| err(&tmp, name, e))?;
+        }
+        Ok(())
+    }
+
+    /// An f64 variable with NaN fill; `chunk` = chunk shape (zlib level 4 with shuffle).
+    pub fn var(
+        &mut self,
+        name: &str,
+        dims: &[&str],
+        meta: VarMeta,
+        chunk: Option<&[usize]>,
+    ) -> Result<(), String> {
+        let tmp = self.tmp.clone();
+        let e = |x| err(&tmp, name, x);
+        let mut v = self.f().add_variable::<f64>(name, dims).map_err(e)?;
+        if let Some(c) = chunk {
+            v.set_chunking(c).map_err(|x| err(&tmp, name, x))?;
+            v.set_compression(4, true).map_err(|x| err(&tmp, name, x))?;
+        }
+        v.set_fill_value(Real::NAN)
+            .map_err(|x| err(&tmp, name, x))?;
+        v.put_attribute("units", meta.units)
+            .map_err(|x| err(&tmp, name, x))?;
+        v.put_attribute("long_name", meta.long_name)
+            .map_err(|x| err(&tmp, name, x))?;
+        if let Some(s) = meta.standard_name {
+            v.put_attribute("standard_name", s)
+                .map_err(|x| err(&tmp, name, x))?;
+        }
+        if let Some(s) = meta.cell_methods {
+            v.put_attribute("cell_methods", s)
+                .map_err(|x| err(&tmp, name, x))?;
+        }
+        Ok(())
+    }
+
+    /// A string attribute on a variable.
+    pub fn var_attr(&mut self, var: &str, key: &str, value: &str) -> Result<(), String> {
+        let tmp = self.tmp.clone();
+        let mut v = self
+            .f()
+            .variable_mut(var)
+            .ok_or_else(|| err(&tmp, var, "no such variable"))?;
+        v.put_attribute(key, value)
+            .map(|_| ())
+            .map_err(|e| err(&tmp, var, e))
+    }
+
+    /// A global attribute.
+    pub fn global_attr(&mut self, key: &str, value: &str) -> Result<(), String> {
+        let tmp = self.tmp.clone();
+        self.f()
+            .add_attribute(key, value)
+            .map(|_| ())
+            .map_err(|e| err(&tmp, key, e))
+    }
+
+    /// Write `values` into `var` at `start` with shape `count` (row-major).
+    pub fn put(
+        &mut self,
+        var: &str,
+        values: &[Real],
+        start: &[usize],
+        count: &[usize],
+    ) -> Result<(), String> {
+        let tmp = self.tmp.clone();
+        let mut v = self
+            .f()
+            .variable_mut(var)
+            .ok_or_else(|| err(&tmp, var, "no such variable"))?;
+        let ext: Vec<netcdf::Extent> = start
+            .iter()
+            .zip(count)
+            .map(|(&s, &c)| (s..s + c).into())
+            .collect();
+        v.put_values(values, ext.as_slice())
+            .map_err(|e| err(&tmp, var, e))
+    }
+
+    /// Close and rename to the final name.
+    pub fn finish(&mut self) -> Result<(), String> {
+        if let Some(f) = self.file.take() {
+            f.close().map_err(|e| err(&self.tmp, "close", e))?;
+            std::fs::rename(&self.tmp, &self.path).map_err(|e| err(&self.path, "rename", e))?;
+        }
+        Ok(())
+    }
+
+    /// Final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// UTC time as `YYYY-MM-DDTHH:MM:SSZ` from the system clock (civil-from-days, Hinnant).
+pub fn chrono_like_now() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let days = secs.div_euclid(86_400);
+    let sod = secs.rem_euclid(86_400);
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        sod / 3600,
+        (sod / 60) % 60,
+        sod % 60
+    )
+}

@@ -1,0 +1,96 @@
+"""A real client reads sphflume's NetCDF: xarray (netCDF4 engine) opens the analysis outputs
+and the one-shot `interpolate` file and checks CF coordinates, units, NaN masks, attributes,
+and that the VTK image data opens in VTK's own reader.
+
+usage: python tests/python/check_netcdf.py ANALYSIS_DIR INTERPOLATED.nc
+Prints 'N passed, M failed' and exits non-zero on any failure."""
+import sys
+from pathlib import Path
+
+import numpy as np
+import vtk
+import xarray as xr
+
+adir, single = Path(sys.argv[1]), Path(sys.argv[2])
+passed, failed = 0, 0
+
+
+def check(name, cond):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL:", name)
+
+
+def check_grid(ds, name, timed):
+    check(f"{name}: CF-1.8", ds.attrs.get("Conventions") == "CF-1.8")
+    check(f"{name}: source names sphflume", "sphflume" in ds.attrs.get("source", ""))
+    check(f"{name}: history", "sphflume" in ds.attrs.get("history", ""))
+    check(f"{name}: title", len(ds.attrs.get("title", "")) > 0)
+    check(f"{name}: provenance kept", len(ds.attrs.get("scene", "")) > 0)
+    for c, axis in [("x", "X"), ("z", "Z")]:
+        check(f"{name}: {c} coordinate", c in ds.coords and ds[c].attrs.get("axis") == axis)
+        check(f"{name}: {c} in m", ds[c].attrs.get("units") == "m")
+        check(f"{name}: {c} increasing", bool(np.all(np.diff(ds[c].values) > 0)))
+    check(f"{name}: z positive up", ds["z"].attrs.get("positive") == "up")
+    check(f"{name}: u standard name", ds["u"].attrs.get("standard_name") == "sea_water_x_velocity")
+    check(f"{name}: w standard name", ds["w"].attrs.get("standard_name") == "upward_sea_water_velocity")
+    check(f"{name}: u in m s-1", ds["u"].attrs.get("units") == "m s-1")
+    check(f"{name}: omega in s-1", ds["omega"].attrs.get("units") == "s-1")
+    u = ds["u"].values
+    check(f"{name}: some nodes wet", bool(np.isfinite(u).any()))
+    check(f"{name}: dry nodes are NaN", bool(np.isnan(u).any()))
+    if timed:
+        # Instantaneous fields are NaN exactly where the node is dry (coverage < 0.1).
+        cov = ds["coverage"].values
+        check(f"{name}: NaN where dry", bool(np.all(np.isnan(u[cov < 0.1])) and np.all(np.isfinite(u[cov >= 0.1]))))
+    else:
+        # Means are wet-conditional: NaN exactly where the node was never wet.
+        wf = ds["wet_fraction"].values
+        check(f"{name}: NaN where never wet", bool(np.all(np.isnan(u[wf == 0])) and np.all(np.isfinite(u[wf > 0]))))
+    if timed:
+        check(f"{name}: time coordinate in s", ds["time"].attrs.get("units") == "s" and ds["time"].attrs.get("axis") == "T")
+        check(f"{name}: fields on (time, z, x)", ds["u"].dims == ("time", "z", "x"))
+    enc = ds["u"].encoding
+    check(f"{name}: zlib compression", bool(enc.get("zlib")) or enc.get("compression") == "zlib")
+
+
+with xr.open_dataset(adir / "grid_tank.nc") as ds:
+    check_grid(ds, "grid_tank.nc", True)
+    check("grid_tank.nc: time is unlimited", "time" in ds.encoding.get("unlimited_dims", set()))
+    check("grid_tank.nc: several frames", ds.sizes["time"] >= 2)
+    check("grid_tank.nc: times increase", bool(np.all(np.diff(ds["time"].values) > 0)))
+with xr.open_dataset(adir / "mean_tank.nc") as ds:
+    check_grid(ds, "mean_tank.nc", False)
+    check("mean_tank.nc: cell_methods", ds["u"].attrs.get("cell_methods") == "time: mean")
+    wf = ds["wet_fraction"].values
+    check("mean_tank.nc: wet fraction in [0, 1]", bool(np.nanmin(wf) >= 0 and np.nanmax(wf) <= 1))
+with xr.open_dataset(adir / "phase_tank.nc") as ds:
+    check("phase_tank.nc: phase dimension", ds["u"].dims == ("phase", "z", "x"))
+    check("phase_tank.nc: 4 bins", ds.sizes["phase"] == 4)
+with xr.open_dataset(adir / "profile_column.nc") as ds:
+    check("profile: (time, station)", ds["u"].dims == ("time", "station"))
+    check("profile: z of the stations", bool(np.all(np.diff(ds["z"].values) > 0)))
+with xr.open_dataset(adir / "surface.nc") as ds:
+    check("surface: (time, point)", ds["us"].dims == ("time", "point"))
+    check("surface: lines present", bool(np.isfinite(ds["x"].values).any()))
+with xr.open_dataset(single) as ds:
+    check_grid(ds, single.name, True)
+    check(f"{single.name}: one frame", ds.sizes["time"] == 1)
+
+r = vtk.vtkXMLImageDataReader()
+r.SetFileName(str(adir / "mean_tank.vti"))
+r.Update()
+img = r.GetOutput()
+check("mean_tank.vti: opens with points", img.GetNumberOfPoints() > 0)
+check("mean_tank.vti: has omega", img.GetPointData().GetArray("omega") is not None)
+p = vtk.vtkXMLPolyDataReader()
+line = sorted((adir / "vtp_surface").glob("*.vtp"))[-1]
+p.SetFileName(str(line))
+p.Update()
+check("surface .vtp: a polyline", p.GetOutput().GetNumberOfLines() == 1)
+
+print(f"{passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
