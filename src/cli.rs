@@ -73,44 +73,7 @@ pub enum Command {
         out: Option<PathBuf>,
     },
     /// Interpolate one particle frame onto a grid and write NetCDF (and VTK).
-    Interpolate {
-        /// Particle file: sphflume `particles.h5`, CSV (x, z, u, w[, mass, rho, h]) or `.vtu`.
-        #[arg(long)]
-        input: PathBuf,
-        /// Grid `x0,x1,dx,z0,z1,dz` (m).
-        #[arg(long)]
-        grid: String,
-        /// Output NetCDF file.
-        #[arg(long)]
-        out: PathBuf,
-        /// Also write the grid as VTK image data.
-        #[arg(long)]
-        vtk: Option<PathBuf>,
-        /// Particle spacing Σ (m): volume where mass/rho are missing, and h = hdx·Σ.
-        #[arg(long)]
-        spacing: Option<f64>,
-        /// h/Σ (default: the snapshot's scene, else 1.5).
-        #[arg(long)]
-        hdx: Option<f64>,
-        /// shepard or first-order.
-        #[arg(long, default_value = "shepard")]
-        method: String,
-        /// auto, cells or kiddo.
-        #[arg(long, default_value = "auto")]
-        backend: String,
-        /// Frame of a multi-frame file (default: the last).
-        #[arg(long)]
-        frame: Option<usize>,
-        /// CSV column mapping, e.g. `x=Pos.x,z=Pos.z,u=Vel.x,w=Vel.z`.
-        #[arg(long)]
-        columns: Option<String>,
-        /// Nodes with coverage below this are dry (NaN).
-        #[arg(long, default_value_t = 0.1)]
-        coverage_min: f64,
-        /// Print a JSON line with read, tree-build, query and write times.
-        #[arg(long)]
-        timings: bool,
-    },
+    Interpolate(crate::cli_analysis::InterpolateArgs),
     /// Willmott index (and RMSE, bias) of a model series against measurements.
     Compare {
         /// Model CSV: abscissa (t, x or z) then value, with a header.
@@ -164,33 +127,7 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&summary)?);
             Ok(())
         }
-        Command::Interpolate {
-            input,
-            grid,
-            out,
-            vtk,
-            spacing,
-            hdx,
-            method,
-            backend,
-            frame,
-            columns,
-            coverage_min,
-            timings,
-        } => crate::cli_analysis::interpolate(crate::cli_analysis::InterpolateArgs {
-            input,
-            grid,
-            out,
-            vtk,
-            spacing,
-            hdx,
-            method,
-            backend,
-            frame,
-            columns,
-            coverage_min,
-            timings,
-        }),
+        Command::Interpolate(args) => crate::cli_analysis::interpolate(args),
         Command::Compare {
             model,
             measured,

@@ -16,18 +16,43 @@ fn input_err(e: impl Into<anyhow::Error>) -> anyhow::Error {
 }
 
 /// Arguments of `interpolate`.
+#[derive(clap::Args, Debug)]
 pub struct InterpolateArgs {
+    /// Particle file: sphflume `particles.h5`, CSV (x, z, u, w[, mass, rho, h]) or `.vtu`.
+    #[arg(long)]
     pub input: PathBuf,
+    /// Grid `x0,x1,dx,z0,z1,dz` (m).
+    #[arg(long)]
     pub grid: String,
+    /// Output NetCDF file.
+    #[arg(long)]
     pub out: PathBuf,
+    /// Also write the grid as VTK image data.
+    #[arg(long)]
     pub vtk: Option<PathBuf>,
+    /// Particle spacing Σ (m): volume where mass/rho are missing, and h = hdx·Σ.
+    #[arg(long)]
     pub spacing: Option<f64>,
+    /// h/Σ (default: the snapshot's scene, else 1.5).
+    #[arg(long)]
     pub hdx: Option<f64>,
+    /// shepard or first-order.
+    #[arg(long, default_value = "shepard")]
     pub method: String,
+    /// auto, cells or kiddo.
+    #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// Frame of a multi-frame file (default: the last).
+    #[arg(long)]
     pub frame: Option<usize>,
+    /// CSV column mapping, e.g. `x=Pos.x,z=Pos.z,u=Vel.x,w=Vel.z`.
+    #[arg(long)]
     pub columns: Option<String>,
+    /// Nodes with coverage below this are dry (NaN).
+    #[arg(long, default_value_t = 0.1)]
     pub coverage_min: f64,
+    /// Print a JSON line with read, tree-build, query and write times.
+    #[arg(long)]
     pub timings: bool,
 }
 
@@ -137,11 +162,7 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
     let t_tree = Instant::now();
     let u: Vec<f64> = cloud.vel.iter().map(|v| v[0]).collect();
     let w: Vec<f64> = cloud.vel.iter().map(|v| v[1]).collect();
-    let mut fields: Vec<&[f64]> = vec![&u, &w];
-    if let Some(p) = cloud.scalar("p") {
-        fields.push(p);
-    }
-    let nf = fields.len();
+    let (fields, slots) = pipeline::cloud_fields(&cloud, &u, &w);
     let interp = Interpolator::new(
         set,
         &cloud.pos,
@@ -152,7 +173,7 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
     );
     let tree_s = t_tree.elapsed().as_secs_f64();
     let t_query = Instant::now();
-    let mut frame = pipeline::grid_frame(&interp, &grid, nf, backend);
+    let mut frame = pipeline::grid_frame(&interp, &grid, &slots, backend);
     frame.time = cloud.time;
     let query_s = t_query.elapsed().as_secs_f64();
     let t_write = Instant::now();

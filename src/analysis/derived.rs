@@ -24,30 +24,34 @@ fn diff(at: impl Fn(isize) -> Option<Real>, d: Real) -> Real {
     }
 }
 
-/// (∂f/∂x, ∂f/∂z) on every node of `grid`; NaN entries of `f` are dry.
+/// (∂f/∂x, ∂f/∂z) on every node of `grid`; NaN entries of `f` are dry. Rows in parallel.
 pub fn gradient(grid: &Grid, f: &[Real]) -> (Vec<Real>, Vec<Real>) {
+    use rayon::prelude::*;
     let (nx, nz) = (grid.nx as isize, grid.nz as isize);
     let mut gx = vec![Real::NAN; f.len()];
     let mut gz = vec![Real::NAN; f.len()];
-    for j in 0..nz {
-        for i in 0..nx {
-            let k = (j * nx + i) as usize;
-            gx[k] = diff(
-                |o| {
-                    let ii = i + o;
-                    (0..nx).contains(&ii).then(|| f[(j * nx + ii) as usize])
-                },
-                grid.spacing[0],
-            );
-            gz[k] = diff(
-                |o| {
-                    let jj = j + o;
-                    (0..nz).contains(&jj).then(|| f[(jj * nx + i) as usize])
-                },
-                grid.spacing[1],
-            );
-        }
-    }
+    gx.par_chunks_mut(grid.nx.max(1))
+        .zip(gz.par_chunks_mut(grid.nx.max(1)))
+        .enumerate()
+        .for_each(|(j, (rx, rz))| {
+            let j = j as isize;
+            for i in 0..nx {
+                rx[i as usize] = diff(
+                    |o| {
+                        let ii = i + o;
+                        (0..nx).contains(&ii).then(|| f[(j * nx + ii) as usize])
+                    },
+                    grid.spacing[0],
+                );
+                rz[i as usize] = diff(
+                    |o| {
+                        let jj = j + o;
+                        (0..nz).contains(&jj).then(|| f[(jj * nx + i) as usize])
+                    },
+                    grid.spacing[1],
+                );
+            }
+        });
     (gx, gz)
 }
 

@@ -254,6 +254,32 @@ impl<const NF: usize> Acc<NF> {
     }
 }
 
+/// Calls `$s.$f::<NF, Accumulator, GRAD>(args)` for the interpolator's field count and
+/// method: one monomorphised loop per combination.
+macro_rules! by_method {
+    ($s:expr, $f:ident, ($($a:expr),*), $nf:literal) => {
+        match ($s.set.method, $s.set.gradients) {
+            (Method::Shepard, false) => $s.$f::<$nf, Plain<$nf>, false>($($a),*),
+            (Method::Shepard, true) => $s.$f::<$nf, Full<$nf, false, true>, true>($($a),*),
+            (Method::FirstOrder, false) => $s.$f::<$nf, Full<$nf, true, false>, false>($($a),*),
+            (Method::FirstOrder, true) => $s.$f::<$nf, Full<$nf, true, true>, true>($($a),*),
+        }
+    };
+}
+
+macro_rules! dispatch {
+    ($s:expr, $f:ident ($($a:expr),*)) => {
+        match $s.nf {
+            0 | 1 => by_method!($s, $f, ($($a),*), 1),
+            2 => by_method!($s, $f, ($($a),*), 2),
+            3 => by_method!($s, $f, ($($a),*), 3),
+            4 => by_method!($s, $f, ($($a),*), 4),
+            5 | 6 => by_method!($s, $f, ($($a),*), 6),
+            _ => by_method!($s, $f, ($($a),*), 8),
+        }
+    };
+}
+
 /// A per-point accumulator: the full one (moments for MLS and kernel gradients) or the
 /// 3-word one of plain Shepard values, which keeps a scatter band's nodes in cache.
 trait Accum<const NF: usize>: Copy + Send + Sync {
@@ -315,8 +341,43 @@ impl<const NF: usize> Accum<NF> for Plain<NF> {
     }
 }
 
-/// Longest row segment scattered through the vectorised kernel buffer (nodes).
-const SEG: usize = 32;
+/// Nodes buffered per particle before the kernel loop (a 7 × 7 box at h = 1.5Σ is 49).
+const BUF: usize = 64;
+
+/// Nodes one particle reaches: accumulator index and offset node − particle.
+struct NodeBuf {
+    idx: [usize; BUF],
+    rx: [Real; BUF],
+    rz: [Real; BUF],
+}
+
+/// Kernel values for the first `m` buffered nodes (every one inside the support by
+/// construction, up to round-off at its edge where W = 0), then their accumulation.
+#[inline(always)]
+fn flush<const NF: usize, A: Accum<NF>, const GRAD: bool, K: Kernel>(
+    k: &K,
+    v: Real,
+    f: &[Real],
+    b: &NodeBuf,
+    m: usize,
+    acc: &mut [A],
+) {
+    let mut w = [0.0; BUF];
+    let mut dw = [0.0; BUF];
+    for q in 0..m {
+        let d = (b.rx[q] * b.rx[q] + b.rz[q] * b.rz[q]).sqrt();
+        if GRAD {
+            let (a, c) = k.w_and_dwdr_over_r(d);
+            w[q] = v * a;
+            dw[q] = v * c;
+        } else {
+            w[q] = v * k.w_inside(d);
+        }
+    }
+    for q in 0..m {
+        acc[b.idx[q]].push([b.rx[q], b.rz[q]], w[q], dw[q], f);
+    }
+}
 
 /// A band of node rows owned by one thread during a scatter.
 struct Band {
@@ -457,30 +518,7 @@ impl Interpolator {
         if matches!(backend, Backend::Kiddo) && self.tree.is_some() {
             return self.eval(grid.len(), |k| grid.node(k), true, grid.nx.max(1));
         }
-        macro_rules! go {
-            ($nf:literal) => {{
-                match (self.set.method, self.set.gradients) {
-                    (Method::Shepard, false) => self.scatter::<$nf, Plain<$nf>, false>(grid),
-                    (Method::Shepard, true) => {
-                        self.scatter::<$nf, Full<$nf, false, true>, true>(grid)
-                    }
-                    (Method::FirstOrder, false) => {
-                        self.scatter::<$nf, Full<$nf, true, false>, false>(grid)
-                    }
-                    (Method::FirstOrder, true) => {
-                        self.scatter::<$nf, Full<$nf, true, true>, true>(grid)
-                    }
-                }
-            }};
-        }
-        match self.nf {
-            0 | 1 => go!(1),
-            2 => go!(2),
-            3 => go!(3),
-            4 => go!(4),
-            5 | 6 => go!(6),
-            _ => go!(8),
-        }
+        dispatch!(self, scatter(grid))
     }
 
     fn scatter<const NF: usize, A: Accum<NF>, const GRAD: bool>(
@@ -520,10 +558,13 @@ impl Interpolator {
             .zip(values.par_chunks_mut((rows * nx * nf).max(1)))
             .zip(gsplit.into_par_iter())
             .enumerate()
-            .for_each(|(b, ((cov, val), gr))| {
+            // One scratch band per rayon job, reused: fresh pages for every band cost a
+            // fifth of a 1M-particle interpolation in page faults.
+            .for_each_init(Vec::new, |acc: &mut Vec<A>, (b, ((cov, val), gr))| {
                 let j_lo = b * rows;
                 let j_hi = (j_lo + rows).min(nz) - 1;
-                let mut acc = vec![A::zero(); (j_hi - j_lo + 1) * nx];
+                acc.clear();
+                acc.resize((j_hi - j_lo + 1) * nx, A::zero());
                 // Particles whose support can reach the band: whole cell rows, contiguous.
                 let (zl, zh) = (g.z(j_lo) - self.support, g.z(j_hi) + self.support);
                 let r_lo = ((zl - self.origin[1]) / self.support).floor().max(0.0) as usize;
@@ -535,9 +576,9 @@ impl Interpolator {
                     let band = Band { j_lo, j_hi, nx, x0, z0, dx, dz };
                     crate::with_kernel!(kernel, kern => {
                         if self.h.is_empty() {
-                            self.scatter_range::<NF, A, GRAD, false, _>(kern, &band, p0..p1, &mut acc)
+                            self.scatter_range_dispatch::<NF, A, GRAD, false, _>(kern, &band, p0..p1, acc)
                         } else {
-                            self.scatter_range::<NF, A, GRAD, true, _>(kern, &band, p0..p1, &mut acc)
+                            self.scatter_range_dispatch::<NF, A, GRAD, true, _>(kern, &band, p0..p1, acc)
                         }
                     });
                 }
@@ -566,31 +607,7 @@ impl Interpolator {
         use_tree: bool,
         chunk: usize,
     ) -> Sampled {
-        macro_rules! go {
-            ($nf:literal) => {{
-                match (self.set.method, self.set.gradients) {
-                    (Method::Shepard, false) => {
-                        self.eval_nf::<$nf, Plain<$nf>, false>(n, &node, use_tree, chunk)
-                    }
-                    (Method::Shepard, true) => {
-                        self.eval_nf::<$nf, Full<$nf, false, true>, true>(n, &node, use_tree, chunk)
-                    }
-                    (Method::FirstOrder, false) => self
-                        .eval_nf::<$nf, Full<$nf, true, false>, false>(n, &node, use_tree, chunk),
-                    (Method::FirstOrder, true) => {
-                        self.eval_nf::<$nf, Full<$nf, true, true>, true>(n, &node, use_tree, chunk)
-                    }
-                }
-            }};
-        }
-        match self.nf {
-            0 | 1 => go!(1),
-            2 => go!(2),
-            3 => go!(3),
-            4 => go!(4),
-            5 | 6 => go!(6),
-            _ => go!(8),
-        }
+        dispatch!(self, eval_nf(n, &node, use_tree, chunk))
     }
 
     fn eval_nf<const NF: usize, A: Accum<NF>, const GRAD: bool>(
@@ -689,8 +706,50 @@ impl Interpolator {
         }
     }
 
+    /// [`Self::scatter_range`] compiled for AVX2 where the CPU has it (4 kernel values per
+    /// instruction instead of 2; the same IEEE operations, so the same bits).
+    fn scatter_range_dispatch<
+        const NF: usize,
+        A: Accum<NF>,
+        const GRAD: bool,
+        const PER_H: bool,
+        K: Scaled,
+    >(
+        &self,
+        kern: K,
+        b: &Band,
+        range: std::ops::Range<usize>,
+        acc: &mut [A],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 is available on this CPU (checked just above).
+            unsafe { self.scatter_range_avx2::<NF, A, GRAD, PER_H, K>(kern, b, range, acc) };
+            return;
+        }
+        self.scatter_range::<NF, A, GRAD, PER_H, K>(kern, b, range, acc)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn scatter_range_avx2<
+        const NF: usize,
+        A: Accum<NF>,
+        const GRAD: bool,
+        const PER_H: bool,
+        K: Scaled,
+    >(
+        &self,
+        kern: K,
+        b: &Band,
+        range: std::ops::Range<usize>,
+        acc: &mut [A],
+    ) {
+        self.scatter_range::<NF, A, GRAD, PER_H, K>(kern, b, range, acc)
+    }
+
     /// Scatter particles `range` onto the nodes of `band` their support covers.
-    #[inline(never)]
+    #[inline(always)]
     fn scatter_range<
         const NF: usize,
         A: Accum<NF>,
@@ -706,6 +765,11 @@ impl Interpolator {
     ) {
         let nf = self.nf;
         let mut pad = [0.0; NF];
+        let mut buf = NodeBuf {
+            idx: [0; BUF],
+            rx: [0.0; BUF],
+            rz: [0.0; BUF],
+        };
         for j in range {
             let (xj, zj, v) = (self.x[j], self.z[j], self.vol[j]);
             let kj = if PER_H { K::with_h(self.h[j]) } else { kern };
@@ -717,7 +781,9 @@ impl Interpolator {
                 pad[..nf].copy_from_slice(&self.vals[j * nf..j * nf + nf]);
                 &pad[..]
             };
-            // Node rows and columns by index arithmetic; `ceil_i`/`floor_i` avoid libm calls.
+            // Node rows and columns by index arithmetic (`ceil_i`/`floor_i` avoid libm calls);
+            // the nodes of all rows are buffered so the kernel loop is long enough to vectorise.
+            let mut m = 0;
             let ja = ceil_i((zj - rad - b.z0) / b.dz).max(b.j_lo as i64);
             let jb = floor_i((zj + rad - b.z0) / b.dz).min(b.j_hi as i64);
             for jj in ja..=jb {
@@ -733,37 +799,19 @@ impl Interpolator {
                     continue;
                 }
                 let row = (jj as usize - b.j_lo) * b.nx;
-                let cells = &mut acc[row + ia as usize..=row + ib as usize];
                 let rx0 = b.x0 + ia as Real * b.dx - xj;
-                if !GRAD && cells.len() <= SEG {
-                    // Kernel values of the whole segment first: a loop the compiler
-                    // vectorises (every node of [ia, ib] is inside the support by construction).
-                    let mut wbuf = [0.0; SEG];
-                    let m = cells.len();
-                    for (k, wv) in wbuf[..m].iter_mut().enumerate() {
-                        let rx = rx0 + k as Real * b.dx;
-                        *wv = v * kj.w((rx * rx + rz * rz).sqrt());
+                for (k, i) in (ia as usize..=ib as usize).enumerate() {
+                    if m == BUF {
+                        flush::<NF, A, GRAD, K>(&kj, v, f, &buf, m, acc);
+                        m = 0;
                     }
-                    for (k, a) in cells.iter_mut().enumerate() {
-                        a.push([rx0 + k as Real * b.dx, rz], wbuf[k], 0.0, f);
-                    }
-                    continue;
-                }
-                let mut rx = rx0;
-                for a in cells {
-                    let d2 = rx * rx + rz * rz;
-                    if d2 < r2 {
-                        let d = d2.sqrt();
-                        let (w, dw) = if GRAD {
-                            kj.w_and_dwdr_over_r(d)
-                        } else {
-                            (kj.w(d), 0.0)
-                        };
-                        a.push([rx, rz], v * w, v * dw, f);
-                    }
-                    rx += b.dx;
+                    buf.idx[m] = row + i;
+                    buf.rx[m] = rx0 + k as Real * b.dx;
+                    buf.rz[m] = rz;
+                    m += 1;
                 }
             }
+            flush::<NF, A, GRAD, K>(&kj, v, f, &buf, m, acc);
         }
     }
 

@@ -6,7 +6,10 @@
 //! accumulators. At the end: means, rms, wet fraction, ω of the mean velocity (Eq. 5 on
 //! time-averaged U, V), the mean surface, phase averages, the breaking frames and figures.
 // Without the netcdf or vtk feature some outputs, and the state kept for them, go unused.
-#![cfg_attr(not(all(feature = "netcdf", feature = "vtk")), allow(unused_variables, dead_code))]
+#![cfg_attr(
+    not(all(feature = "netcdf", feature = "vtk")),
+    allow(unused_variables, dead_code)
+)]
 use super::average::{PhaseAverage, Welford};
 use super::cloud::Cloud;
 use super::derived;
@@ -51,7 +54,7 @@ pub struct Context {
 }
 
 /// Names and metadata of the grid fields (index = position in the per-node field vector).
-pub const GRID_FIELDS: [(&str, &str, Option<&str>, &str); 7] = [
+pub const GRID_FIELDS: [(&str, &str, Option<&str>, &str); 9] = [
     (
         "u",
         "m s-1",
@@ -93,6 +96,18 @@ pub const GRID_FIELDS: [(&str, &str, Option<&str>, &str); 7] = [
         "m s-2",
         None,
         "surface-parallel convective acceleration Us dUs/ds in the near-surface band",
+    ),
+    (
+        "k",
+        "m2 s-2",
+        Some("specific_turbulent_kinetic_energy_of_sea_water"),
+        "turbulent kinetic energy k (NaN without a k-epsilon model)",
+    ),
+    (
+        "eps",
+        "m2 s-3",
+        Some("specific_turbulent_kinetic_energy_dissipation_in_sea_water"),
+        "dissipation rate epsilon (NaN without a k-epsilon model)",
     ),
 ];
 const NGF: usize = GRID_FIELDS.len();
@@ -313,16 +328,9 @@ impl Analyzer {
     /// Process one frame.
     pub fn process(&mut self, cloud: &Cloud) -> Result<(), AnalysisError> {
         let t0 = std::time::Instant::now();
-        let p = cloud.scalar("p");
-        let mut fields: Vec<&[Real]> = Vec::new();
         let u: Vec<Real> = cloud.vel.iter().map(|v| v[0]).collect();
         let w: Vec<Real> = cloud.vel.iter().map(|v| v[1]).collect();
-        fields.push(&u);
-        fields.push(&w);
-        if let Some(p) = p {
-            fields.push(p);
-        }
-        let nf = fields.len();
+        let (fields, slots) = cloud_fields(cloud, &u, &w);
         let interp = Interpolator::new(
             self.set,
             &cloud.pos,
@@ -335,7 +343,7 @@ impl Analyzer {
             .grids
             .iter()
             .map(|gs| {
-                let mut f = grid_frame(&interp, &gs.grid, nf, self.spec.backend);
+                let mut f = grid_frame(&interp, &gs.grid, &slots, self.spec.backend);
                 f.time = cloud.time;
                 f
             })
@@ -371,20 +379,12 @@ impl Analyzer {
             let f = &mut frames[ss.grid];
             let lines = surface::contours(g, &f.coverage, self.spec.surface.level);
             let splash = ss.tracker.update(cloud.time, &lines);
-            if let Some(main) = surface::main_surface(&lines) {
-                let ds = self.spec.surface.ds.unwrap_or(g.spacing[0]);
-                let sl = surface::along(
-                    &main,
-                    ds,
-                    self.spec.surface.depth,
-                    self.spec.surface.smoothing.unwrap_or(2.0 * self.set.h),
-                    |pts| {
-                        let s = interp.at_points(pts, Backend::Auto);
-                        (0..pts.len())
-                            .map(|k| [s.values[k * s.nf], s.values[k * s.nf + 1]])
-                            .collect()
-                    },
-                );
+            if let Some(sl) = trace(&self.spec.surface, self.set.h, g, &lines, |pts| {
+                let s = interp.at_points(pts, Backend::Auto);
+                (0..pts.len())
+                    .map(|k| [s.values[k * s.nf], s.values[k * s.nf + 1]])
+                    .collect()
+            }) {
                 surface_maps(g, f, &sl, self.spec.surface.band);
                 line = Some(sl);
             }
@@ -454,12 +454,7 @@ impl Analyzer {
                 let nc = gs.nc.as_mut().expect("created");
                 let k = gs.nc_frames;
                 nc.put("time", &[t], &[k], &[1]).map_err(out_err)?;
-                for (i, (name, ..)) in GRID_FIELDS.iter().enumerate() {
-                    nc.put(name, &f.fields[i], &[k, 0, 0], &[1, g.nz, g.nx])
-                        .map_err(out_err)?;
-                }
-                nc.put("coverage", &f.coverage, &[k, 0, 0], &[1, g.nz, g.nx])
-                    .map_err(out_err)?;
+                put_frame_fields(nc, g, f, k).map_err(out_err)?;
                 gs.nc_frames += 1;
             }
             #[cfg(feature = "vtk")]
@@ -611,22 +606,12 @@ impl Analyzer {
                 let mean = MeanFields::from(g, m);
                 if self.surface.as_ref().is_some_and(|s| s.grid == gi) {
                     let lines = surface::contours(g, &mean.fields[NGF], self.spec.surface.level);
-                    if let Some(main) = surface::main_surface(&lines) {
-                        let ds = self.spec.surface.ds.unwrap_or(g.spacing[0]);
-                        let (u, w) = (&mean.fields[0], &mean.fields[1]);
-                        let sl = surface::along(
-                            &main,
-                            ds,
-                            self.spec.surface.depth,
-                            self.spec.surface.smoothing.unwrap_or(2.0 * self.set.h),
-                            |pts| {
-                                pts.iter()
-                                    .map(|&p| {
-                                        [surface::bilinear(g, u, p), surface::bilinear(g, w, p)]
-                                    })
-                                    .collect()
-                            },
-                        );
+                    let (u, w) = (&mean.fields[0], &mean.fields[1]);
+                    if let Some(sl) = trace(&self.spec.surface, self.set.h, g, &lines, |pts| {
+                        pts.iter()
+                            .map(|&p| [surface::bilinear(g, u, p), surface::bilinear(g, w, p)])
+                            .collect()
+                    }) {
                         let mut gf = GridFrame {
                             time: 0.0,
                             fields: mean.fields[..NGF].to_vec(),
@@ -769,15 +754,31 @@ impl Analyzer {
     }
 }
 
-/// Interpolate one frame on grid `g` (fields u, w[, p] first in the interpolator), with
-/// vorticity both ways; the surface maps are left NaN.
-pub fn grid_frame(interp: &Interpolator, g: &Grid, nf: usize, backend: Backend) -> GridFrame {
+/// The particle fields the grids carry: u, w, then p, k and eps when the cloud has them,
+/// with the `GRID_FIELDS` slot of each.
+pub fn cloud_fields<'a>(
+    cloud: &'a Cloud,
+    u: &'a [Real],
+    w: &'a [Real],
+) -> (Vec<&'a [Real]>, Vec<usize>) {
+    let mut fields = vec![u, w];
+    let mut slots = vec![0, 1];
+    for (name, slot) in [("p", 2), ("k", 7), ("eps", 8)] {
+        if let Some(v) = cloud.scalar(name) {
+            fields.push(v);
+            slots.push(slot);
+        }
+    }
+    (fields, slots)
+}
+
+/// Interpolate one frame on grid `g` (interpolator field f goes to `GRID_FIELDS[slots[f]]`;
+/// u and w first), with vorticity both ways; the surface maps are left NaN.
+pub fn grid_frame(interp: &Interpolator, g: &Grid, slots: &[usize], backend: Backend) -> GridFrame {
     let s = interp.on_grid(g, backend);
     let mut fields = vec![vec![Real::NAN; g.len()]; NGF];
-    fields[0] = s.field(0);
-    fields[1] = s.field(1);
-    if nf > 2 {
-        fields[2] = s.field(2);
+    for (f, &slot) in slots.iter().enumerate() {
+        fields[slot] = s.field(f);
     }
     fields[3] = derived::vorticity(g, &fields[0], &fields[1]);
     let (gu, gw) = (s.grad(0), s.grad(1));
@@ -795,10 +796,7 @@ pub fn write_frame_nc(path: &Path, g: &Grid, f: &GridFrame, prov: &str) -> Resul
     let mut nc = NcFile::create(path, &format!("sphflume fields on grid '{}'", g.name), prov)?;
     define_grid(&mut nc, g, true, "")?;
     nc.put("time", &[f.time], &[0], &[1])?;
-    for (i, (name, ..)) in GRID_FIELDS.iter().enumerate() {
-        nc.put(name, &f.fields[i], &[0, 0, 0], &[1, g.nz, g.nx])?;
-    }
-    nc.put("coverage", &f.coverage, &[0, 0, 0], &[1, g.nz, g.nx])?;
+    put_frame_fields(&mut nc, g, f, 0)?;
     nc.finish()
 }
 
@@ -811,6 +809,26 @@ pub fn frame_fields(f: &GridFrame) -> Vec<(&'static str, &[Real])> {
         .collect();
     v.push(("coverage", &f.coverage));
     v
+}
+
+/// The main surface of `lines` analysed along s with the `[analysis.surface]` settings
+/// (step: the grid's dx; smoothing: 2h by default); `sample` gives (U, V) at points.
+fn trace(
+    spec: &super::spec::SurfaceSpec,
+    h: Real,
+    g: &Grid,
+    lines: &[surface::Contour],
+    sample: impl Fn(&[Vec2]) -> Vec<Vec2>,
+) -> Option<SurfaceLine> {
+    let main = surface::main_surface(lines)?;
+    let ds = spec.ds.unwrap_or(g.spacing[0]);
+    Some(surface::along(
+        &main,
+        ds,
+        spec.depth,
+        spec.smoothing.unwrap_or(2.0 * h),
+        sample,
+    ))
 }
 
 /// Keep the frame T/4 before, at and T/10 after splash-down (De Padova et al. 2018, §5).
@@ -937,6 +955,8 @@ impl MeanFields {
             ("u", &self.fields[0]),
             ("w", &self.fields[1]),
             ("p", &self.fields[2]),
+            ("k", &self.fields[7]),
+            ("eps", &self.fields[8]),
             ("omega_mean", &self.fields[3]),
             ("omega", &self.omega_of_mean),
             ("coverage", &self.fields[NGF]),
@@ -956,6 +976,35 @@ fn meta<'a>(units: &'a str, standard_name: Option<&'a str>, long_name: &'a str) 
         long_name,
         cell_methods: None,
     }
+}
+
+/// The per-frame grid fields (`GRID_FIELDS` and coverage) on (`lead`, z, x).
+#[cfg(feature = "netcdf")]
+fn define_frame_fields(nc: &mut NcFile, g: &Grid, lead: &str) -> Result<(), String> {
+    let cov = (
+        "coverage",
+        "1",
+        None,
+        "kernel coverage sum_j V_j W_ij (1 inside the fluid, 1/2 at the surface)",
+    );
+    for (name, units, std, long) in GRID_FIELDS.into_iter().chain([cov]) {
+        nc.var(
+            name,
+            &[lead, "z", "x"],
+            meta(units, std, long),
+            Some(&[1, g.nz, g.nx]),
+        )?;
+    }
+    Ok(())
+}
+
+/// Write frame `f` at index `k` of the leading dimension.
+#[cfg(feature = "netcdf")]
+fn put_frame_fields(nc: &mut NcFile, g: &Grid, f: &GridFrame, k: usize) -> Result<(), String> {
+    for (name, v) in frame_fields(f) {
+        nc.put(name, v, &[k, 0, 0], &[1, g.nz, g.nx])?;
+    }
+    Ok(())
 }
 
 /// x, z (and an unlimited time when `time`) coordinates of a grid file.
@@ -987,24 +1036,7 @@ fn define_grid(nc: &mut NcFile, g: &Grid, time: bool, cell_methods: &str) -> Res
     if time {
         nc.dim("time", None)?;
         nc.coord("time", &[], "T", meta("s", Some("time"), "simulated time"))?;
-        for (name, units, std, long) in GRID_FIELDS {
-            nc.var(
-                name,
-                &["time", "z", "x"],
-                meta(units, std, long),
-                Some(&[1, g.nz, g.nx]),
-            )?;
-        }
-        nc.var(
-            "coverage",
-            &["time", "z", "x"],
-            meta(
-                "1",
-                None,
-                "kernel coverage sum_j V_j W_ij (1 inside the fluid, 1/2 at the surface)",
-            ),
-            Some(&[1, g.nz, g.nx]),
-        )?;
+        define_frame_fields(nc, g, "time")?;
     }
     let _ = cell_methods;
     Ok(())
@@ -1094,6 +1126,9 @@ const SURFACE_VARS: [(&str, &str, &str); 9] = [
     ("conv", "m s-2", "convective acceleration Us dUs/ds"),
 ];
 
+/// (name, values, units, standard name, long name) of a mean-file variable.
+type MeanVar<'a> = (&'a str, &'a [Real], &'a str, Option<&'a str>, &'a str);
+
 #[cfg(feature = "netcdf")]
 fn write_mean_nc(
     path: &Path,
@@ -1119,120 +1154,101 @@ fn write_mean_nc(
             a.period
         ),
     )?;
-    let chunk = [g.nz, g.nx];
-    let put = |nc: &mut NcFile, name: &str, v: &[Real], md: VarMeta| -> Result<(), String> {
-        nc.var(name, &["z", "x"], md, Some(&chunk))?;
-        nc.put(name, v, &[0, 0], &[g.nz, g.nx])
-    };
-    let cm = |units, std, long| VarMeta {
-        units,
-        standard_name: std,
-        long_name: long,
-        cell_methods: Some("time: mean"),
-    };
-    put(
-        &mut nc,
-        "u",
-        &m.fields[0],
-        cm("m s-1", Some("sea_water_x_velocity"), "time-mean U"),
-    )?;
-    put(
-        &mut nc,
-        "w",
-        &m.fields[1],
-        cm("m s-1", Some("upward_sea_water_velocity"), "time-mean V"),
-    )?;
-    put(
-        &mut nc,
-        "p",
-        &m.fields[2],
-        cm(
-            "Pa",
+    let (u, ms, pa) = ("m s-1", Some("sea_water_x_velocity"), "Pa");
+    let mut vars: Vec<MeanVar> = vec![
+        ("u", &m.fields[0], u, ms, "time-mean U"),
+        (
+            "w",
+            &m.fields[1],
+            u,
+            Some("upward_sea_water_velocity"),
+            "time-mean V",
+        ),
+        (
+            "p",
+            &m.fields[2],
+            pa,
             Some("sea_water_pressure_due_to_sea_water"),
             "time-mean pressure",
         ),
-    )?;
-    put(
-        &mut nc,
-        "omega",
-        &m.omega_of_mean,
-        cm(
+        (
+            "omega",
+            &m.omega_of_mean,
             "s-1",
             None,
             "vorticity of the time-mean velocity, dU/dz - dV/dx (Eq. 5; positive clockwise)",
         ),
-    )?;
-    put(
-        &mut nc,
-        "omega_mean",
-        &m.fields[3],
-        cm(
+        (
+            "omega_mean",
+            &m.fields[3],
             "s-1",
             None,
             "time mean of the instantaneous vorticity (grid differences)",
         ),
-    )?;
-    put(
-        &mut nc,
-        "omega_kernel_mean",
-        &m.fields[4],
-        cm(
+        (
+            "omega_kernel_mean",
+            &m.fields[4],
             "s-1",
             None,
             "time mean of the instantaneous vorticity (kernel gradients)",
         ),
-    )?;
-    put(
-        &mut nc,
-        "coverage",
-        &m.fields[NGF],
-        cm("1", None, "time-mean kernel coverage"),
-    )?;
-    put(
-        &mut nc,
-        "u_rms",
-        &m.rms[0],
-        cm("m s-1", None, "rms of U about its time mean"),
-    )?;
-    put(
-        &mut nc,
-        "w_rms",
-        &m.rms[1],
-        cm("m s-1", None, "rms of V about its time mean"),
-    )?;
-    put(
-        &mut nc,
-        "wet_fraction",
-        &m.wet_fraction,
-        cm("1", None, "fraction of samples in which the node was wet"),
-    )?;
-    put(
-        &mut nc,
-        "counts",
-        &m.counts,
-        cm("1", None, "wet samples per node"),
-    )?;
+        (
+            "k",
+            &m.fields[7],
+            "m2 s-2",
+            Some("specific_turbulent_kinetic_energy_of_sea_water"),
+            "time-mean k",
+        ),
+        (
+            "eps",
+            &m.fields[8],
+            "m2 s-3",
+            Some("specific_turbulent_kinetic_energy_dissipation_in_sea_water"),
+            "time-mean epsilon",
+        ),
+        (
+            "coverage",
+            &m.fields[NGF],
+            "1",
+            None,
+            "time-mean kernel coverage",
+        ),
+        ("u_rms", &m.rms[0], u, None, "rms of U about its time mean"),
+        ("w_rms", &m.rms[1], u, None, "rms of V about its time mean"),
+        (
+            "wet_fraction",
+            &m.wet_fraction,
+            "1",
+            None,
+            "fraction of samples in which the node was wet",
+        ),
+        ("counts", &m.counts, "1", None, "wet samples per node"),
+    ];
     if let Some(gf) = maps {
-        put(
-            &mut nc,
+        vars.push((
             "us_map",
             &gf.fields[5],
-            cm(
-                "m s-1",
-                None,
-                "Us of the mean flow along the mean surface, near-surface band",
-            ),
-        )?;
-        put(
-            &mut nc,
+            u,
+            None,
+            "Us of the mean flow along the mean surface, near-surface band",
+        ));
+        vars.push((
             "conv_map",
             &gf.fields[6],
-            cm(
-                "m s-2",
-                None,
-                "Us dUs/ds of the mean flow, near-surface band",
-            ),
-        )?;
+            "m s-2",
+            None,
+            "Us dUs/ds of the mean flow, near-surface band",
+        ));
+    }
+    for (name, v, units, standard_name, long_name) in vars {
+        let md = VarMeta {
+            units,
+            standard_name,
+            long_name,
+            cell_methods: Some("time: mean"),
+        };
+        nc.var(name, &["z", "x"], md, Some(&[g.nz, g.nx]))?;
+        nc.put(name, v, &[0, 0], &[g.nz, g.nx])?;
     }
     nc.finish()
 }
@@ -1382,20 +1398,7 @@ fn write_breaking_nc(
         &[0],
         &[n],
     )?;
-    for (name, units, std, long) in GRID_FIELDS {
-        nc.var(
-            name,
-            &["event_frame", "z", "x"],
-            meta(units, std, long),
-            Some(&[1, g.nz, g.nx]),
-        )?;
-    }
-    nc.var(
-        "coverage",
-        &["event_frame", "z", "x"],
-        meta("1", None, "kernel coverage"),
-        Some(&[1, g.nz, g.nx]),
-    )?;
+    define_frame_fields(&mut nc, g, "event_frame")?;
     let m = kept
         .iter()
         .map(|(_, l)| l.s.len())
@@ -1412,10 +1415,7 @@ fn write_breaking_nc(
         )?;
     }
     for (k, (f, l)) in kept.iter().enumerate() {
-        for (i, (name, ..)) in GRID_FIELDS.iter().enumerate() {
-            nc.put(name, &f.fields[i], &[k, 0, 0], &[1, g.nz, g.nx])?;
-        }
-        nc.put("coverage", &f.coverage, &[k, 0, 0], &[1, g.nz, g.nx])?;
+        put_frame_fields(&mut nc, g, f, k)?;
         for (name, v) in surface_vars(l) {
             let mut buf = vec![Real::NAN; m];
             buf[..v.len()].copy_from_slice(&v);

@@ -52,6 +52,12 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn w(&self, r: Real) -> Real;
     /// (dW/dr)/r in 1/m⁴, so that ∇ᵢWᵢⱼ = dwdr_over_r · (xᵢ − xⱼ). Finite at r = 0.
     fn dwdr_over_r(&self, r: Real) -> Real;
+    /// W(r) for r known to be inside the support (r ≤ 2h): no branch, so loops over a row of
+    /// grid nodes vectorise. Default: [`Kernel::w`].
+    #[inline(always)]
+    fn w_inside(&self, r: Real) -> Real {
+        self.w(r)
+    }
     /// W and (dW/dr)/r together (one square root, one polynomial).
     #[inline(always)]
     fn w_and_dwdr_over_r(&self, r: Real) -> (Real, Real) {
@@ -88,6 +94,13 @@ impl Kernel for WendlandC2 {
     #[inline(always)]
     fn h(&self) -> Real {
         self.h
+    }
+    #[inline(always)]
+    fn w_inside(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        let t = (1.0 - 0.5 * q).max(0.0);
+        let t2 = t * t;
+        self.fac * t2 * t2 * (2.0 * q + 1.0)
     }
     #[inline(always)]
     fn w(&self, r: Real) -> Real {

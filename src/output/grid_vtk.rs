@@ -10,7 +10,8 @@ use vtkio::model::{
     ImageDataPiece, Piece, PolyDataPiece, Version, VertexNumbers, Vtk,
 };
 
-fn scalar(name: &str, v: &[Real]) -> Attribute {
+/// A one-component point-data array.
+pub fn scalar(name: &str, v: &[Real]) -> Attribute {
     Attribute::DataArray(DataArray {
         name: name.into(),
         elem: ElementType::Scalars {

@@ -37,16 +37,6 @@ impl VtuSeries {
         let n = f.x.len();
         let points: Vec<f64> = (0..n).flat_map(|i| [f.x[i], f.z[i], 0.0]).collect();
         let vel: Vec<f64> = (0..n).flat_map(|i| [f.u[i], f.w[i], 0.0]).collect();
-        let scalar = |name: &str, v: &[f64]| {
-            Attribute::DataArray(DataArray {
-                name: name.into(),
-                elem: ElementType::Scalars {
-                    num_comp: 1,
-                    lookup_table: None,
-                },
-                data: IOBuffer::F64(v.to_vec()),
-            })
-        };
         let piece = UnstructuredGridPiece {
             points: IOBuffer::F64(points),
             cells: Cells {
@@ -63,9 +53,9 @@ impl VtuSeries {
                         elem: ElementType::Vectors,
                         data: IOBuffer::F64(vel),
                     }),
-                    scalar("rho", &f.rho),
-                    scalar("p", &f.p),
-                    scalar("mass", &f.mass),
+                    super::grid_vtk::scalar("rho", &f.rho),
+                    super::grid_vtk::scalar("p", &f.p),
+                    super::grid_vtk::scalar("mass", &f.mass),
                     Attribute::DataArray(DataArray {
                         name: "id".into(),
                         elem: ElementType::Scalars {

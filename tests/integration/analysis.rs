@@ -38,6 +38,18 @@ pub fn lattice(
     (pos, vol)
 }
 
+/// An interpolator with uniform h over `pos` carrying `fields`.
+fn interp(
+    method: Method,
+    h: f64,
+    pos: &[[f64; 2]],
+    vol: &[f64],
+    fields: &[&[f64]],
+    tree: bool,
+) -> Interpolator {
+    Interpolator::new(settings(method, h), pos, vol, None, fields, tree)
+}
+
 fn settings(method: Method, h: f64) -> Settings {
     Settings {
         kernel: KernelKind::WendlandC2,
@@ -49,16 +61,7 @@ fn settings(method: Method, h: f64) -> Settings {
 }
 
 /// Taylor–Green-like cell: u = sin kx cos kz, w = −cos kx sin kz; ω = −2k sin kx sin kz.
-fn tg(p: [f64; 2]) -> (f64, f64, f64) {
-    let k = 2.0 * PI;
-    let (sx, cx, sz, cz) = (
-        (k * p[0]).sin(),
-        (k * p[0]).cos(),
-        (k * p[1]).sin(),
-        (k * p[1]).cos(),
-    );
-    (sx * cz, -cx * sz, -2.0 * k * sx * sz)
-}
+use sphflume::analysis::bench_field::taylor_green_at as tg;
 
 /// RMS errors (u relative to max |u| = 1, ω relative to max |ω| = 4π) on [0.25, 0.75]² for
 /// particle spacing dx: (u error, ω by grid differences, ω by interpolated gradients).
@@ -66,14 +69,7 @@ fn tg_errors(dx: f64, method: Method, jit: f64) -> (f64, f64, f64) {
     let (pos, vol) = lattice([-0.2, -0.2], [1.2, 1.2], dx, jit, 7, |_, _| true);
     let u: Vec<f64> = pos.iter().map(|&p| tg(p).0).collect();
     let w: Vec<f64> = pos.iter().map(|&p| tg(p).1).collect();
-    let it = Interpolator::new(
-        settings(method, 1.5 * dx),
-        &pos,
-        &vol,
-        None,
-        &[&u, &w],
-        false,
-    );
+    let it = interp(method, 1.5 * dx, &pos, &vol, &[&u, &w], false);
     let g = Grid::new("g", [0.25, 0.75], [0.25, 0.75], dx, dx);
     let s = it.on_grid(&g, Backend::Cells);
     let (ui, wi) = (s.field(0), s.field(1));
@@ -144,14 +140,7 @@ fn linear_shear_is_exact_and_clockwise_is_positive() {
     let (pos, vol) = lattice([0.0, 0.0], [1.0, 1.0], dx, 0.3, 3, |_, _| true);
     let u: Vec<f64> = pos.iter().map(|p| p[1]).collect();
     let w: Vec<f64> = pos.iter().map(|p| 0.5 * p[0]).collect();
-    let it = Interpolator::new(
-        settings(Method::FirstOrder, 1.5 * dx),
-        &pos,
-        &vol,
-        None,
-        &[&u, &w],
-        false,
-    );
+    let it = interp(Method::FirstOrder, 1.5 * dx, &pos, &vol, &[&u, &w], false);
     // Nodes up to the particle edge: the linear fit stays exact where it is well posed.
     let g = Grid::new("g", [0.05, 0.95], [0.05, 0.95], 0.01, 0.01);
     let s = it.on_grid(&g, Backend::Cells);
@@ -213,14 +202,7 @@ fn dry_nodes_are_nan_and_interior_coverage_is_one() {
     let dx = 0.02;
     let (pos, vol) = lattice([0.0, 0.0], [1.0, 1.0], dx, 0.0, 1, |_, z| z < 0.5);
     let u = vec![1.0; pos.len()];
-    let it = Interpolator::new(
-        settings(Method::Shepard, 1.5 * dx),
-        &pos,
-        &vol,
-        None,
-        &[&u, &u],
-        false,
-    );
+    let it = interp(Method::Shepard, 1.5 * dx, &pos, &vol, &[&u, &u], false);
     let g = Grid::new("g", [0.2, 0.8], [0.1, 0.9], 0.01, 0.01);
     let s = it.on_grid(&g, Backend::Auto);
     for k in 0..g.len() {
@@ -300,14 +282,7 @@ fn airy_wave_surface_theta_and_surface_velocity() {
     let (pos, vol) = lattice([0.0, -0.8], [4.0, 0.1], dx, 0.2, 5, |x, z| z < wave.eta(x));
     let u: Vec<f64> = pos.iter().map(|&p| wave.vel(p).0).collect();
     let w: Vec<f64> = pos.iter().map(|&p| wave.vel(p).1).collect();
-    let it = Interpolator::new(
-        settings(Method::FirstOrder, 1.5 * dx),
-        &pos,
-        &vol,
-        None,
-        &[&u, &w],
-        true,
-    );
+    let it = interp(Method::FirstOrder, 1.5 * dx, &pos, &vol, &[&u, &w], true);
     let g = Grid::new("surf", [0.0, 4.0], [-0.2, 0.12], dx, dx);
     let s = it.on_grid(&g, Backend::Cells);
     let lines = surface::contours(&g, &s.coverage, 0.5);
@@ -432,14 +407,7 @@ fn cavity_is_a_closed_dry_loop() {
         (x - c[0]).hypot(z - c[1]) > r
     });
     let u = vec![0.0; pos.len()];
-    let it = Interpolator::new(
-        settings(Method::Shepard, 1.5 * dx),
-        &pos,
-        &vol,
-        None,
-        &[&u, &u],
-        false,
-    );
+    let it = interp(Method::Shepard, 1.5 * dx, &pos, &vol, &[&u, &u], false);
     let g = Grid::new("g", [0.0, 1.0], [-0.1, 0.55], dx, dx);
     let s = it.on_grid(&g, Backend::Cells);
     let lines = surface::contours(&g, &s.coverage, 0.5);
@@ -500,14 +468,7 @@ fn breaking_and_splash_down_are_detected() {
     for (t, inside) in &frames {
         let (pos, vol) = lattice([0.0, -0.2], [1.0, 0.4], dx, 0.0, 4, inside);
         let u = vec![0.0; pos.len()];
-        let it = Interpolator::new(
-            settings(Method::Shepard, h),
-            &pos,
-            &vol,
-            None,
-            &[&u, &u],
-            false,
-        );
+        let it = interp(Method::Shepard, h, &pos, &vol, &[&u, &u], false);
         let s = it.on_grid(&g, Backend::Cells);
         let lines = surface::contours(&g, &s.coverage, 0.5);
         if tr.update(*t, &lines) {

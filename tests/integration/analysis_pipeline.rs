@@ -243,3 +243,47 @@ fn vtu_reader_reads_particle_frames() {
         .to_string();
     assert!(e.contains("particles.pvd"), "{e}");
 }
+
+/// k and ε, when the particles carry them (a CSV column here; the k-ε model's datasets later),
+/// are interpolated onto the grid like u and w: a uniform k stays uniform on wet nodes.
+#[test]
+fn k_and_epsilon_reach_the_grid_when_present() {
+    use sphflume::analysis::grid::Grid;
+    use sphflume::analysis::interp::{Backend, Interpolator, Method, Settings};
+    use sphflume::analysis::pipeline::{cloud_fields, grid_frame, GRID_FIELDS};
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("ke.csv");
+    let mut text = String::from("x;z;u;w;k;eps\n");
+    for j in 0..10 {
+        for i in 0..10 {
+            text += &format!(
+                "{};{};0;0;0.02;0.003\n",
+                0.1 * i as f64 + 0.05,
+                0.1 * j as f64 + 0.05
+            );
+        }
+    }
+    std::fs::write(&p, text).unwrap();
+    let c = cloud::read_csv(&p, &ColumnMap::default(), VolumeRule { spacing: Some(0.1) }).unwrap();
+    let (u, w): (Vec<f64>, Vec<f64>) = c.vel.iter().map(|v| (v[0], v[1])).unzip();
+    let (fields, slots) = cloud_fields(&c, &u, &w);
+    assert_eq!(slots, vec![0, 1, 7, 8]);
+    let set = Settings {
+        kernel: sphflume::kernel::KernelKind::WendlandC2,
+        h: 0.15,
+        method: Method::Shepard,
+        coverage_min: 0.1,
+        gradients: true,
+    };
+    let it = Interpolator::new(set, &c.pos, &c.vol, None, &fields, false);
+    let g = Grid::new("g", [0.2, 0.8], [0.2, 0.8], 0.05, 0.05);
+    let f = grid_frame(&it, &g, &slots, Backend::Auto);
+    let k_slot = GRID_FIELDS.iter().position(|x| x.0 == "k").unwrap();
+    let e_slot = GRID_FIELDS.iter().position(|x| x.0 == "eps").unwrap();
+    assert!(f.fields[k_slot].iter().all(|v| (v - 0.02).abs() < 1e-12));
+    assert!(f.fields[e_slot].iter().all(|v| (v - 0.003).abs() < 1e-12));
+    assert!(
+        f.fields[2].iter().all(|v| v.is_nan()),
+        "no pressure column: p is NaN"
+    );
+}

@@ -8,20 +8,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from checks import Checks
 import vtk
 import xarray as xr
 
 adir, single = Path(sys.argv[1]), Path(sys.argv[2])
-passed, failed = 0, 0
-
-
-def check(name, cond):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL:", name)
+check = Checks()
 
 
 def check_grid(ds, name, timed):
@@ -92,5 +84,4 @@ p.SetFileName(str(line))
 p.Update()
 check("surface .vtp: a polyline", p.GetOutput().GetNumberOfLines() == 1)
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+check.finish()

@@ -9,19 +9,11 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from checks import Checks
 import vtk
 
 out = Path(sys.argv[1])
-passed, failed = 0, 0
-
-
-def check(name, cond):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL:", name)
+check = Checks()
 
 
 pvd = ET.parse(out / "particles.pvd").getroot()
@@ -48,5 +40,4 @@ with h5py.File(out / "particles.h5", "r") as f:
         pts = np.array([grid.GetPoint(i)[:2] for i in range(n)])
         check(f"{file} positions equal the h5 frame", np.allclose(pts[:, 0], g["x"][:]) and np.allclose(pts[:, 1], g["z"][:]))
         check(f"{name} lengths agree", all(g[k].shape == g["x"].shape for k in ["z", "u", "w", "rho", "p", "mass", "id"]))
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+check.finish()
