@@ -287,3 +287,70 @@ fn k_and_epsilon_reach_the_grid_when_present() {
         "no pressure column: p is NaN"
     );
 }
+
+/// The Analyzer keeps the paper's three frames around the first splash-down (§5): the one
+/// T/4 before, the splash-down frame, and the first one T/10 after. Synthetic frames every
+/// 0.05 s (T = 2 s): flat water, an overhanging lip at t = 0.60 s, the lip closing an air
+/// pocket at 0.65 s, flat again after. Expected: 0.15 s (0.65 − 0.5), 0.65 s, 0.85 s (0.65 + 0.2).
+#[test]
+fn analyzer_keeps_the_frames_before_during_and_after_splash_down() {
+    use super::analysis::lattice;
+    use sphflume::analysis::cloud::Cloud;
+    use sphflume::analysis::pipeline::{Analyzer, Context};
+    let dir = tempfile::tempdir().unwrap();
+    let spec: sphflume::analysis::spec::AnalysisSpec = toml::from_str(
+        "figures = false\ninstantaneous_every = 0\n[average]\nperiod = 2.0\nperiods = 1\n[surface]\ndetect_after = 0.1\n[[grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [-0.1, 0.4]\nspacing = 0.01\n",
+    )
+    .unwrap();
+    let ctx = Context {
+        kernel: sphflume::kernel::KernelKind::WendlandC2,
+        h: 0.015,
+        spacing: 0.01,
+        out: dir.path().to_path_buf(),
+        provenance: "test".into(),
+    };
+    let mut an = Analyzer::new(spec, ctx).unwrap();
+    let flat = |_x: f64, z: f64| z < 0.0;
+    let lip = |x: f64, z: f64| {
+        z < 0.0
+            || ((0.3..0.5).contains(&x) && z < 0.3)
+            || ((0.5..0.7).contains(&x) && (0.2..0.3).contains(&z))
+    };
+    let closed = |x: f64, z: f64| {
+        lip(x, z)
+            || ((0.5..0.8).contains(&x) && (0.2..0.3).contains(&z))
+            || ((0.7..0.8).contains(&x) && z < 0.3)
+    };
+    for k in 0..=20 {
+        let t = 0.05 * k as f64;
+        let (pos, vol) = match k {
+            12 => lattice([0.0, -0.2], [1.0, 0.4], 0.01, 0.0, 4, lip),
+            13 => lattice([0.0, -0.2], [1.0, 0.4], 0.01, 0.0, 4, closed),
+            _ => lattice([0.0, -0.2], [1.0, 0.4], 0.01, 0.0, 4, flat),
+        };
+        let n = pos.len();
+        let cloud = Cloud {
+            time: t,
+            vel: vec![[0.1, 0.0]; n],
+            pos,
+            vol,
+            h: None,
+            scalars: vec![],
+        };
+        an.process(&cloud).unwrap();
+    }
+    let s = an.finish().unwrap();
+    let e = s.breaking.expect("breaking seen");
+    assert!(
+        (e.t_break - 0.60).abs() < 1e-9 && (e.t_splash.unwrap() - 0.65).abs() < 1e-9,
+        "{e:?}"
+    );
+    let expect = [0.15, 0.65, 0.85];
+    assert_eq!(s.breaking_frames.len(), 3, "{:?}", s.breaking_frames);
+    for (a, b) in s.breaking_frames.iter().zip(expect) {
+        assert!((a - b).abs() < 1e-9, "{:?}", s.breaking_frames);
+    }
+    assert!(dir.path().join("breaking.nc").exists());
+    let t = read_var(&dir.path().join("breaking.nc"), "time");
+    assert_eq!(t.len(), 3);
+}
