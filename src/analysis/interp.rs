@@ -423,13 +423,26 @@ impl Interpolator {
         let nf = fields.len();
         let hmax = h.map_or(set.h, |h| h.iter().copied().fold(0.0, Real::max));
         let support = 2.0 * hmax;
-        let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
-        for p in pos {
-            for d in 0..2 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        }
+        let (mut lo, mut hi) = pos
+            .par_iter()
+            .fold(
+                || ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]),
+                |(l, h), p| {
+                    (
+                        [l[0].min(p[0]), l[1].min(p[1])],
+                        [h[0].max(p[0]), h[1].max(p[1])],
+                    )
+                },
+            )
+            .reduce(
+                || ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]),
+                |(a, b), (c, d)| {
+                    (
+                        [a[0].min(c[0]), a[1].min(c[1])],
+                        [b[0].max(d[0]), b[1].max(d[1])],
+                    )
+                },
+            );
         if n == 0 {
             lo = [0.0; 2];
             hi = [0.0; 2];
@@ -441,21 +454,53 @@ impl Interpolator {
             let bz = (((p[1] - lo[1]) / support) as usize).min(nbz - 1);
             bz * nbx + bx
         };
-        // Counting sort by cell: particles of one cell are contiguous.
+        // Counting sort by cell (particles of one cell contiguous, in input order within it),
+        // in parallel: per-chunk histograms, per-chunk offsets, disjoint placements.
         let cells: Vec<u32> = pos.par_iter().map(|p| bin(p) as u32).collect();
-        let mut starts = vec![0u32; nbx * nbz + 1];
-        for &c in &cells {
-            starts[c as usize + 1] += 1;
+        let ncell = nbx * nbz;
+        let chunk = n.div_ceil(4 * rayon::current_num_threads()).max(4096);
+        let hists: Vec<Vec<u32>> = cells
+            .par_chunks(chunk)
+            .map(|cs| {
+                let mut h = vec![0u32; ncell];
+                for &c in cs {
+                    h[c as usize] += 1;
+                }
+                h
+            })
+            .collect();
+        let mut starts = vec![0u32; ncell + 1];
+        for c in 0..ncell {
+            starts[c + 1] = starts[c] + hists.iter().map(|h| h[c]).sum::<u32>();
         }
-        for c in 0..nbx * nbz {
-            starts[c + 1] += starts[c];
-        }
-        let mut next = starts.clone();
-        let mut order = vec![0u32; n];
-        for (i, &c) in cells.iter().enumerate() {
-            order[next[c as usize] as usize] = i as u32;
-            next[c as usize] += 1;
-        }
+        // offs[t][c]: where chunk t's first particle of cell c goes.
+        let offs: Vec<Vec<u32>> = (0..hists.len())
+            .into_par_iter()
+            .map(|t| {
+                (0..ncell)
+                    .map(|c| starts[c] + hists[..t].iter().map(|h| h[c]).sum::<u32>())
+                    .collect()
+            })
+            .collect();
+        let order: Vec<std::sync::atomic::AtomicU32> = (0..n)
+            .map(|_| std::sync::atomic::AtomicU32::new(0))
+            .collect();
+        cells
+            .par_chunks(chunk)
+            .zip(offs)
+            .enumerate()
+            .for_each(|(t, (cs, mut off))| {
+                for (k, &c) in cs.iter().enumerate() {
+                    let slot = &mut off[c as usize];
+                    order[*slot as usize]
+                        .store((t * chunk + k) as u32, std::sync::atomic::Ordering::Relaxed);
+                    *slot += 1;
+                }
+            });
+        let order: Vec<u32> = order
+            .into_iter()
+            .map(std::sync::atomic::AtomicU32::into_inner)
+            .collect();
         let x: Vec<Real> = order.par_iter().map(|&i| pos[i as usize][0]).collect();
         let z: Vec<Real> = order.par_iter().map(|&i| pos[i as usize][1]).collect();
         let vol: Vec<Real> = order.par_iter().map(|&i| vol[i as usize]).collect();
