@@ -15,6 +15,7 @@
 pub mod ghost;
 pub mod motion;
 pub mod walls;
+pub mod wavemaker;
 
 pub use ghost::Ghosts;
 pub use walls::{WallSet, WallState};

@@ -14,10 +14,34 @@ pub struct Kinematics {
     pub acceleration: Vec2,
 }
 
+/// Gravity assumed by the piston law (m/s²); `fluid.gravity` must have this magnitude.
+pub const PISTON_G: Real = 9.81;
+
 /// Kinematics of `motion` at `t`; `None` is a fixed wall.
 pub fn kinematics(motion: Option<&Motion>, t: Real) -> Kinematics {
     match motion {
         None => Kinematics::default(),
+        Some(Motion::Piston {
+            wave_height,
+            period,
+            depth,
+            ramp_periods,
+            direction,
+        }) => {
+            // The wall's stroke follows from the wave asked for; gravity is the standard 9.81
+            // (validation requires the scene's gravity to match).
+            let half =
+                0.5 * super::wavemaker::piston_stroke(*wave_height, *period, *depth, PISTON_G);
+            kinematics(
+                Some(&Motion::Sinusoid {
+                    amplitude: scale(*direction, half),
+                    period: *period,
+                    phase: 0.0,
+                    ramp: ramp_periods * period,
+                }),
+                t,
+            )
+        }
         Some(Motion::Sinusoid {
             amplitude,
             period,
@@ -50,6 +74,26 @@ pub fn kinematics(motion: Option<&Motion>, t: Real) -> Kinematics {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The piston law is the sinusoid of half Biesel's stroke, ramped over whole periods:
+    /// after the ramp its amplitude is S/2 = 0.0493 m for the flume's H = 0.10 m, T = 2 s,
+    /// d = 0.8 m, and it starts at rest.
+    #[test]
+    fn test_piston_law_moves_with_half_the_biesel_stroke() {
+        let m = Motion::Piston {
+            wave_height: 0.10,
+            period: 2.0,
+            depth: 0.8,
+            ramp_periods: 3.0,
+            direction: [1.0, 0.0],
+        };
+        let s = crate::boundary::wavemaker::piston_stroke(0.10, 2.0, 0.8, PISTON_G);
+        // Quarter period after the ramp (t = 6.5 s): the crest of the sine.
+        let k = kinematics(Some(&m), 6.5);
+        assert!((k.displacement[0] - 0.5 * s).abs() < 1e-15 && k.displacement[1] == 0.0);
+        assert!(kinematics(Some(&m), 0.0).velocity == [0.0, 0.0]);
+        assert!((0.5 * s - 0.04926).abs() < 5e-5, "S/2 = {}", 0.5 * s);
+    }
 
     #[test]
     fn test_sinusoid_derivatives_match_finite_differences() {

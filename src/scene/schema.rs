@@ -135,6 +135,31 @@ pub enum Motion {
         #[serde(default)]
         ramp: Real,
     },
+    /// A piston wavemaker for a regular wave of height `wave_height` and `period` in `depth`:
+    /// X(t) = r(t) · (S/2) · direction · sin(2π t/period), with the stroke S from Biesel's
+    /// first-order transfer function and the wavenumber from the linear dispersion relation
+    /// (`boundary::wavemaker`); the half-cosine ramp lasts `ramp_periods` periods.
+    Piston {
+        /// Target wave height H (m), > 0.
+        wave_height: Real,
+        /// Wave period T (s), > 0.
+        period: Real,
+        /// Still-water depth at the paddle d (m), > 0.
+        depth: Real,
+        /// Ramp length in periods. Default 3.
+        #[serde(default = "default_ramp_periods")]
+        ramp_periods: Real,
+        /// Unit direction of the stroke. Default [1, 0].
+        #[serde(default = "default_direction")]
+        direction: Vec2,
+    },
+}
+
+fn default_ramp_periods() -> Real {
+    3.0
+}
+fn default_direction() -> Vec2 {
+    [1.0, 0.0]
 }
 
 /// `[domain]`: particles outside this box stop the run.

@@ -188,6 +188,52 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
                 "≥ 0 s",
             );
         }
+        if let Some(Motion::Piston {
+            wave_height,
+            period,
+            depth,
+            ramp_periods,
+            direction,
+        }) = &wall.motion
+        {
+            let m = format!("walls[{w}].motion");
+            c.positive(&format!("{m}.wave_height"), *wave_height);
+            c.positive(&format!("{m}.period"), *period);
+            c.positive(&format!("{m}.depth"), *depth);
+            c.range(
+                &format!("{m}.ramp_periods"),
+                *ramp_periods,
+                0.0,
+                1e3,
+                "[0, 1000] periods",
+            );
+            if (norm(*direction) - 1.0).abs() > 1e-9 {
+                c.push(
+                    &format!("{m}.direction"),
+                    format!("{direction:?}"),
+                    "a unit vector",
+                );
+            }
+            let g = norm(f.gravity);
+            if (g - crate::boundary::motion::PISTON_G).abs() > 1e-9 {
+                c.push("fluid.gravity", format!("{:?}", f.gravity), "magnitude 9.81 m/s² with a piston wavemaker (its transfer function assumes it)");
+            }
+            if *wave_height > 0.0 && *depth > 0.0 && *period > 0.0 {
+                // Miche's limit for a progressive wave: H/L ≤ 0.142 tanh(kd); beyond it the
+                // paddle would make breaking waves at the paddle.
+                let k = crate::boundary::wavemaker::wavenumber(*period, *depth, g.max(1e-9));
+                let limit = 0.142 * (k * depth).tanh() * 2.0 * std::f64::consts::PI / k;
+                if *wave_height > limit {
+                    c.push(
+                        &format!("{m}.wave_height"),
+                        wave_height,
+                        &format!(
+                            "≤ {limit:.4} m (Miche's steepness limit at this period and depth)"
+                        ),
+                    );
+                }
+            }
+        }
     }
     // Fluid must start on the fluid side of every wall it is close to.
     if walls_ok && f.spacing > 0.0 && c.0.is_empty() {

@@ -109,3 +109,59 @@ fn test_resolved_scene_round_trips_through_toml() {
     assert_eq!(back.derived.n_fluid, r.derived.n_fluid);
     assert_eq!(back.scene.fluid.spacing, r.scene.fluid.spacing);
 }
+
+/// A piston wavemaker wall: accepted with the flume's wave, refused with every problem named
+/// when the wave is steeper than Miche's limit, the direction is not a unit vector, or the
+/// scene's gravity differs from the 9.81 m/s² the transfer function assumes.
+#[test]
+fn test_piston_wavemaker_is_validated() {
+    let flume = r#"
+[scene]
+name = "piston"
+[fluid]
+spacing = 0.05
+sound_speed = 30.0
+expected_velocity = 0.5
+[[fluid.blocks]]
+min = [0.0, 0.0]
+max = [4.0, 0.8]
+[[walls]]
+name = "paddle"
+points = [[0.0, 1.5], [0.0, -0.01]]
+motion = { law = "piston", wave_height = 0.10, period = 2.0, depth = 0.8 }
+[[walls]]
+name = "tank"
+points = [[-0.2, 0.0], [4.0, 0.0], [4.0, 1.5]]
+[domain]
+min = [-1.0, -0.5]
+max = [5.0, 2.0]
+[time]
+end = 0.1
+"#;
+    let r = scene::from_str("piston", flume, &[]).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        matches!(r.scene.walls[0].motion, Some(scene::Motion::Piston { ramp_periods, .. }) if ramp_periods == 3.0)
+    );
+    let bad = flume
+        .replace(
+            "wave_height = 0.10",
+            "wave_height = 0.6, direction = [1.0, 1.0]",
+        )
+        .replace(
+            "expected_velocity = 0.5",
+            "expected_velocity = 0.5\ngravity = [0.0, -9.0]",
+        );
+    let e = scene::from_str("piston", &bad, &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("walls[0].motion.wave_height = 0.6: allowed ≤"),
+        "{e}"
+    );
+    assert!(e.contains("Miche"), "{e}");
+    assert!(
+        e.contains("walls[0].motion.direction") && e.contains("unit vector"),
+        "{e}"
+    );
+    assert!(e.contains("fluid.gravity") && e.contains("9.81"), "{e}");
+}
