@@ -12,6 +12,7 @@ pub mod bench_field;
 pub mod cloud;
 pub mod derived;
 pub mod driver;
+pub mod elevation;
 pub mod grid;
 pub mod interp;
 pub mod pipeline;

@@ -174,6 +174,15 @@ struct SurfaceState {
     after_due: Option<Real>,
 }
 
+struct WaveState {
+    xs: Vec<Real>,
+    pts: Vec<Vec2>,
+    zs: Vec<Real>,
+    #[cfg(feature = "netcdf")]
+    nc: Option<NcFile>,
+    frames: usize,
+}
+
 /// The analysis of one run.
 pub struct Analyzer {
     spec: AnalysisSpec,
@@ -182,6 +191,7 @@ pub struct Analyzer {
     grids: Vec<GridState>,
     points: Vec<PointState>,
     surface: Option<SurfaceState>,
+    waves: Option<WaveState>,
     period: Option<Real>,
     summary: Summary,
     finished: bool,
@@ -204,7 +214,11 @@ impl Analyzer {
                     .join("\n"),
             ));
         }
-        if spec.grids.is_empty() && spec.gauges.is_empty() && spec.profiles.is_empty() {
+        if spec.grids.is_empty()
+            && spec.gauges.is_empty()
+            && spec.profiles.is_empty()
+            && spec.wave_gauges.is_none()
+        {
             return Err(AnalysisError::Input(
                 "analysis: no grids, gauges or profiles: allowed at least one [[analysis.grids]], [[analysis.gauges]] or [[analysis.profiles]]".into(),
             ));
@@ -282,6 +296,18 @@ impl Analyzer {
         } else {
             None
         };
+        let waves = spec.wave_gauges.as_ref().map(|wg| {
+            let dz = wg.dz.unwrap_or(0.25 * ctx.spacing);
+            let (pts, n) = super::elevation::verticals(&wg.x, wg.z_range, dz);
+            WaveState {
+                xs: wg.x.clone(),
+                zs: pts[..n].iter().map(|p| p[1]).collect(),
+                pts,
+                #[cfg(feature = "netcdf")]
+                nc: None,
+                frames: 0,
+            }
+        });
         Ok(Self {
             spec,
             ctx,
@@ -289,6 +315,7 @@ impl Analyzer {
             grids,
             points,
             surface,
+            waves,
             period,
             summary: Summary::default(),
             finished: false,
@@ -368,6 +395,19 @@ impl Analyzer {
             .iter()
             .map(|ps| interp.at_points(&ps.set.points, Backend::Auto))
             .collect();
+        let etas: Option<Vec<Real>> = self.waves.as_ref().map(|ws| {
+            let s = interp.at_points(&ws.pts, Backend::Auto);
+            let n = ws.zs.len();
+            (0..ws.xs.len())
+                .map(|g| {
+                    super::elevation::elevation(
+                        &s.coverage[g * n..(g + 1) * n],
+                        &ws.zs,
+                        self.spec.surface.level,
+                    )
+                })
+                .collect()
+        });
         self.summary.seconds[0] += t0.elapsed().as_secs_f64();
         self.summary.grid_nodes += self.grids.iter().map(|g| g.grid.len() as u64).sum::<u64>();
 
@@ -416,13 +456,66 @@ impl Analyzer {
         }
         self.summary.seconds[2] += t2.elapsed().as_secs_f64();
 
-        // Instantaneous outputs.
+        // Instantaneous outputs (elevation gauges: every sample).
         let t3 = std::time::Instant::now();
+        if let Some(eta) = etas {
+            self.write_elevation(cloud.time, &eta)?;
+        }
         if self.instantaneous_due() {
             self.write_instantaneous(cloud.time, &frames, &point_samples, line.as_ref())?;
         }
         self.summary.seconds[3] += t3.elapsed().as_secs_f64();
         self.summary.frames += 1;
+        Ok(())
+    }
+
+    #[allow(unused_variables)]
+    fn write_elevation(&mut self, t: Real, eta: &[Real]) -> Result<(), AnalysisError> {
+        #[cfg(feature = "netcdf")]
+        if let Some(ws) = &mut self.waves {
+            if ws.nc.is_none() {
+                let path = self.ctx.out.join("wave_gauges.nc");
+                let mut nc = NcFile::create(
+                    &path,
+                    "sphflume free-surface elevation gauges",
+                    &self.ctx.provenance,
+                )
+                .map_err(out_err)?;
+                let n = ws.xs.len();
+                nc.dim("station", Some(n)).map_err(out_err)?;
+                nc.dim("time", None).map_err(out_err)?;
+                nc.coord("time", &[], "T", meta("s", Some("time"), "simulated time"))
+                    .map_err(out_err)?;
+                nc.var(
+                    "x",
+                    &["station"],
+                    meta("m", Some("projection_x_coordinate"), "gauge x"),
+                    None,
+                )
+                .map_err(out_err)?;
+                nc.put("x", &ws.xs, &[0], &[n]).map_err(out_err)?;
+                nc.var(
+                    "eta",
+                    &["time", "station"],
+                    meta(
+                        "m",
+                        Some("sea_surface_height_above_mean_sea_level"),
+                        "free-surface elevation: highest crossing of the surface coverage level",
+                    ),
+                    Some(&[64, n]),
+                )
+                .map_err(out_err)?;
+                nc.var_attr("eta", "coordinates", "x").map_err(out_err)?;
+                nc.global_attr("featureType", "timeSeries")
+                    .map_err(out_err)?;
+                ws.nc = Some(nc);
+            }
+            let nc = ws.nc.as_mut().expect("created");
+            nc.put("time", &[t], &[ws.frames], &[1]).map_err(out_err)?;
+            nc.put("eta", eta, &[ws.frames, 0], &[1, eta.len()])
+                .map_err(out_err)?;
+            ws.frames += 1;
+        }
         Ok(())
     }
 
@@ -593,6 +686,12 @@ impl Analyzer {
                 if let Some(nc) = &mut ss.nc {
                     nc.finish().map_err(out_err)?;
                     files.push("surface.nc".into());
+                }
+            }
+            if let Some(ws) = &mut self.waves {
+                if let Some(nc) = &mut ws.nc {
+                    nc.finish().map_err(out_err)?;
+                    files.push("wave_gauges.nc".into());
                 }
             }
         }

@@ -61,6 +61,8 @@ pub struct AnalysisSpec {
     /// Vertical profiles.
     #[serde(default)]
     pub profiles: Vec<ProfileSpec>,
+    /// Free-surface elevation gauges.
+    pub wave_gauges: Option<WaveGaugeSpec>,
     /// PNG/SVG figures at the end. Default true.
     #[serde(default = "d_true")]
     pub figures: bool,
@@ -165,6 +167,18 @@ pub struct GaugeSpec {
     pub x: Real,
     /// z (m).
     pub z: Real,
+}
+
+/// `[analysis.wave_gauges]`: η(t) at each x, from the coverage along the vertical.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WaveGaugeSpec {
+    /// Gauge positions (m).
+    pub x: Vec<Real>,
+    /// [z₀, z₁] searched for the surface (m); z₁ must be above every crest.
+    pub z_range: [Real; 2],
+    /// Vertical sampling step (m). Default Σ/4.
+    pub dz: Option<Real>,
 }
 
 /// `[[analysis.profiles]]`
@@ -385,6 +399,28 @@ impl AnalysisSpec {
                         format!("{dx} × {dz} ({n:.3e} nodes)"),
                         &format!("at most {MAX_GRID_NODES} nodes"),
                     );
+                }
+            }
+        }
+        if let Some(wg) = &self.wave_gauges {
+            let f = format!("{prefix}.wave_gauges");
+            if wg.x.is_empty() || wg.x.iter().any(|x| !x.is_finite()) {
+                push(
+                    format!("{f}.x"),
+                    format!("{:?}", wg.x),
+                    "at least one finite x (m)",
+                );
+            }
+            if !(wg.z_range[0].is_finite() && wg.z_range[1] > wg.z_range[0]) {
+                push(
+                    format!("{f}.z_range"),
+                    format!("{:?}", wg.z_range),
+                    "[lo, hi] with hi > lo (m)",
+                );
+            }
+            if let Some(dz) = wg.dz {
+                if !pos(dz) {
+                    push(format!("{f}.dz"), dz.to_string(), "> 0 m");
                 }
             }
         }

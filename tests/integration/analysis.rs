@@ -504,3 +504,30 @@ fn willmott_index_by_hand() {
     assert_eq!((s.rmse, s.bias, s.n), (1.0, 1.0, 3));
     assert_eq!(willmott::interp_at(&[0.0, 1.0], &[0.0, 2.0], 0.25), 0.5);
 }
+
+/// Elevation gauges on the Airy wave of `airy_wave_surface_theta_and_surface_velocity`: η from
+/// the top-down ½-coverage crossing on verticals matches a cos kx within Σ/2 (the lattice
+/// quantises the particles' edge to Σ, the same origin as the contour's tolerance).
+#[test]
+fn elevation_gauges_follow_the_airy_surface() {
+    use sphflume::analysis::elevation::{elevation, verticals};
+    let wave = Airy::new(0.05, 2.0, 0.8);
+    let dx = 0.01;
+    let (pos, vol) = lattice([0.0, -0.8], [4.0, 0.1], dx, 0.2, 5, |x, z| z < wave.eta(x));
+    let u = vec![0.0; pos.len()];
+    let it = interp(Method::Shepard, 1.5 * dx, &pos, &vol, &[&u, &u], true);
+    let xs = [0.5, 1.0, 1.37, 2.0, 2.5, 3.1];
+    let (pts, n) = verticals(&xs, [-0.2, 0.2], 0.25 * dx);
+    let s = it.at_points(&pts, Backend::Auto);
+    let zs: Vec<f64> = pts[..n].iter().map(|p| p[1]).collect();
+    let mut worst: f64 = 0.0;
+    for (g, &x) in xs.iter().enumerate() {
+        let eta = elevation(&s.coverage[g * n..(g + 1) * n], &zs, 0.5);
+        worst = worst.max((eta - wave.eta(x)).abs());
+    }
+    println!("elevation gauges: worst |η − a cos kx| = {worst:.2e} m");
+    assert!(worst < 0.5 * dx, "{worst}");
+    // A vertical that never reaches the water, or starts under it, has no surface.
+    assert!(elevation(&[0.0, 0.0], &[0.1, 0.0], 0.5).is_nan());
+    assert!(elevation(&[1.0, 1.0], &[0.1, 0.0], 0.5).is_nan());
+}

@@ -299,7 +299,7 @@ fn analyzer_keeps_the_frames_before_during_and_after_splash_down() {
     use sphflume::analysis::pipeline::{Analyzer, Context};
     let dir = tempfile::tempdir().unwrap();
     let spec: sphflume::analysis::spec::AnalysisSpec = toml::from_str(
-        "figures = false\ninstantaneous_every = 0\n[average]\nperiod = 2.0\nperiods = 1\n[surface]\ndetect_after = 0.1\n[[grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [-0.1, 0.4]\nspacing = 0.01\n",
+        "figures = false\ninstantaneous_every = 0\n[wave_gauges]\nx = [0.1, 0.9]\nz_range = [-0.1, 0.35]\n[average]\nperiod = 2.0\nperiods = 1\n[surface]\ndetect_after = 0.1\n[[grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [-0.1, 0.4]\nspacing = 0.01\n",
     )
     .unwrap();
     let ctx = Context {
@@ -353,4 +353,9 @@ fn analyzer_keeps_the_frames_before_during_and_after_splash_down() {
     assert!(dir.path().join("breaking.nc").exists());
     let t = read_var(&dir.path().join("breaking.nc"), "time");
     assert_eq!(t.len(), 3);
+    // Elevation gauges: a time series per station, every sample; η of the flat water (the
+    // particles' edge at z = 0) within Σ/2.
+    let eta = read_var(&dir.path().join("wave_gauges.nc"), "eta");
+    assert_eq!(eta.len(), 21 * 2);
+    assert!(eta[..2].iter().all(|e| e.abs() < 0.005), "{:?}", &eta[..2]);
 }
