@@ -364,7 +364,11 @@ impl Analyzer {
             &cloud.vol,
             cloud.h.as_deref(),
             &fields,
-            true,
+            // The tree serves scattered points only: build it when something queries them.
+            !self.points.is_empty()
+                || self.surface.is_some()
+                || self.waves.is_some()
+                || self.spec.backend == Backend::Kiddo,
         );
         let mut frames: Vec<GridFrame> = self
             .grids
