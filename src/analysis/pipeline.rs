@@ -8,13 +8,13 @@
 // Without the netcdf or vtk feature some outputs, and the state kept for them, go unused.
 #![cfg_attr(
     not(all(feature = "netcdf", feature = "vtk")),
-    allow(unused_variables, dead_code)
+    allow(unused_variables, unused_imports, dead_code)
 )]
 use super::average::{PhaseAverage, Welford};
 use super::cloud::Cloud;
 use super::derived;
 use super::grid::{Grid, PointSet};
-use super::interp::{Backend, Interpolator, Method, Sampled, Settings};
+use super::interp::{Backend, Interpolator, Sampled, Settings};
 use super::spec::AnalysisSpec;
 use super::surface::{self, BreakingEvent, BreakingTracker, SurfaceLine};
 use super::tree::PointTree;
@@ -425,9 +425,7 @@ impl Analyzer {
             let splash = ss.tracker.update(cloud.time, &lines);
             if let Some(sl) = trace(&self.spec.surface, self.set.h, g, &lines, |pts| {
                 let s = interp.at_points(pts, Backend::Auto);
-                (0..pts.len())
-                    .map(|k| [s.values[k * s.nf], s.values[k * s.nf + 1]])
-                    .collect()
+                (0..pts.len()).map(|k| velocity_at(&s, k)).collect()
             }) {
                 surface_maps(g, f, &sl, self.spec.surface.band);
                 line = Some(sl);
@@ -545,7 +543,7 @@ impl Analyzer {
                         &prov,
                     )
                     .map_err(out_err)?;
-                    define_grid(&mut nc, g, true, "").map_err(out_err)?;
+                    define_grid(&mut nc, g, true).map_err(out_err)?;
                     gs.nc = Some(nc);
                 }
                 let nc = gs.nc.as_mut().expect("created");
@@ -835,7 +833,6 @@ impl Analyzer {
                     files.push(format!("{name}.svg"));
                 }
             }
-            let _ = g;
         }
         #[cfg(feature = "vtk")]
         {
@@ -897,7 +894,7 @@ pub fn grid_frame(interp: &Interpolator, g: &Grid, slots: &[usize], backend: Bac
 #[cfg(feature = "netcdf")]
 pub fn write_frame_nc(path: &Path, g: &Grid, f: &GridFrame, prov: &str) -> Result<(), String> {
     let mut nc = NcFile::create(path, &format!("sphflume fields on grid '{}'", g.name), prov)?;
-    define_grid(&mut nc, g, true, "")?;
+    define_grid(&mut nc, g, true)?;
     nc.put("time", &[f.time], &[0], &[1])?;
     put_frame_fields(&mut nc, g, f, 0)?;
     nc.finish()
@@ -1112,7 +1109,7 @@ fn put_frame_fields(nc: &mut NcFile, g: &Grid, f: &GridFrame, k: usize) -> Resul
 
 /// x, z (and an unlimited time when `time`) coordinates of a grid file.
 #[cfg(feature = "netcdf")]
-fn define_grid(nc: &mut NcFile, g: &Grid, time: bool, cell_methods: &str) -> Result<(), String> {
+fn define_grid(nc: &mut NcFile, g: &Grid, time: bool) -> Result<(), String> {
     nc.dim("x", Some(g.nx))?;
     nc.dim("z", Some(g.nz))?;
     nc.coord(
@@ -1141,7 +1138,6 @@ fn define_grid(nc: &mut NcFile, g: &Grid, time: bool, cell_methods: &str) -> Res
         nc.coord("time", &[], "T", meta("s", Some("time"), "simulated time"))?;
         define_frame_fields(nc, g, "time")?;
     }
-    let _ = cell_methods;
     Ok(())
 }
 
@@ -1246,7 +1242,7 @@ fn write_mean_nc(
         &format!("sphflume time-mean fields on grid '{}'", g.name),
         prov,
     )?;
-    define_grid(&mut nc, g, false, "time: mean")?;
+    define_grid(&mut nc, g, false)?;
     nc.global_attr(
         "averaging_window",
         &format!(
@@ -1373,7 +1369,7 @@ fn write_phase_nc(path: &Path, g: &Grid, ph: &PhaseAverage, prov: &str) -> Resul
         &format!("sphflume phase-averaged fields on grid '{}'", g.name),
         prov,
     )?;
-    define_grid(&mut nc, g, false, "")?;
+    define_grid(&mut nc, g, false)?;
     let nb = ph.bins.len();
     nc.dim("phase", Some(nb))?;
     nc.coord(
@@ -1482,7 +1478,7 @@ fn write_breaking_nc(
         "sphflume frames before (T/4), during and after (T/10) splash-down",
         prov,
     )?;
-    define_grid(&mut nc, g, false, "")?;
+    define_grid(&mut nc, g, false)?;
     let n = kept.len();
     nc.dim("event_frame", Some(n))?;
     nc.var(
@@ -1528,23 +1524,7 @@ fn write_breaking_nc(
     nc.finish()
 }
 
-/// Paths of the outputs an analysis writes under `out` (for messages and tests).
-pub fn output_dir(out: &Path) -> PathBuf {
-    out.to_path_buf()
-}
-
-/// Vec2 helper for tests and callers: the u, w pair of a sampled point.
+/// The (u, w) pair of sampled point `k` (u and w are the interpolator's first two fields).
 pub fn velocity_at(s: &Sampled, k: usize) -> Vec2 {
     [s.values[k * s.nf], s.values[k * s.nf + 1]]
-}
-
-/// Interpolation settings from the context defaults and a method (for the one-shot CLI).
-pub fn settings(kernel: KernelKind, h: Real, method: Method, coverage_min: Real) -> Settings {
-    Settings {
-        kernel,
-        h,
-        method,
-        coverage_min,
-        gradients: true,
-    }
 }

@@ -291,7 +291,7 @@ fn airy_wave_surface_theta_and_surface_velocity() {
     let sl = surface::along(&main, dx, depth, SMOOTH * 1.5 * dx, |pts| {
         let r = it.at_points(pts, Backend::Kiddo);
         (0..pts.len())
-            .map(|k| [r.values[2 * k], r.values[2 * k + 1]])
+            .map(|k| sphflume::analysis::pipeline::velocity_at(&r, k))
             .collect()
     });
     // Compare in the middle wavelength (x in [1, 3]): away from the grid's side edges.
