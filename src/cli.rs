@@ -3,7 +3,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sphflume::scene;
-use sphflume::solver::{self, FrameSink, Simulation, SolverError};
+use sphflume::solver::{Simulation, SolverError};
 use sphflume::verify;
 use std::path::{Path, PathBuf};
 
@@ -30,13 +30,20 @@ pub enum Command {
     /// Run a scene (default: the embedded dam break) and write its outputs.
     Run {
         /// Scene file (TOML). Omit to run the embedded default scene.
+        #[arg(conflicts_with = "resume")]
         scene: Option<PathBuf>,
         /// Output directory (created; existing outputs in it are replaced).
-        #[arg(long, default_value = "out")]
+        #[arg(long, default_value = "out", conflicts_with = "resume")]
         out: PathBuf,
         /// Override a scene value, e.g. `--set fluid.spacing=0.02` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
         sets: Vec<String>,
+        /// Write a checkpoint every this many simulated seconds (and always on SIGINT/SIGTERM).
+        #[arg(long, value_name = "SECONDS")]
+        checkpoint_every: Option<f64>,
+        /// Continue the interrupted run in DIR from its checkpoint (outputs continue in DIR).
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
     },
     /// Validate a scene and print the resolved parameters without running it.
     Check {
@@ -97,6 +104,16 @@ pub enum CliError {
     /// Bad input: exit code 2.
     #[error(transparent)]
     Input(anyhow::Error),
+    /// Interrupted by SIGINT/SIGTERM after writing a checkpoint: exit code 130.
+    #[error("interrupted at t = {t:.6} s (step {step}); checkpoint written: continue with `sphflume run --resume {dir}`")]
+    Interrupted {
+        /// Time reached (s).
+        t: f64,
+        /// Step reached.
+        step: u64,
+        /// Job directory.
+        dir: String,
+    },
 }
 
 /// Run the parsed command.
@@ -108,7 +125,30 @@ pub fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
-        Command::Run { scene, out, sets } => run_scene(scene.as_deref(), &out, &sets, cli.quiet),
+        Command::Run {
+            scene,
+            out,
+            sets,
+            checkpoint_every,
+            resume,
+        } => {
+            if let Some(c) = checkpoint_every {
+                if !(c.is_finite() && c > 0.0) {
+                    return Err(CliError::Input(anyhow::anyhow!(
+                        "--checkpoint-every = {c}: allowed a positive number of simulated seconds"
+                    ))
+                    .into());
+                }
+            }
+            let (start, out) = match resume {
+                Some(dir) => (sphflume::job::Start::Resume, dir),
+                None => (
+                    sphflume::job::Start::Fresh(Box::new(load(scene.as_deref(), &sets)?)),
+                    out,
+                ),
+            };
+            run_scene(start, &out, checkpoint_every, cli.quiet)
+        }
         Command::Check { scene, sets } => {
             let r = load(scene.as_deref(), &sets)?;
             print!("{}", r.to_toml());
@@ -201,47 +241,23 @@ fn load(path: Option<&Path>, sets: &[String]) -> Result<scene::Resolved> {
     scene::load(path, sets).map_err(|e| CliError::Input(anyhow::Error::new(e)).into())
 }
 
-fn run_scene(path: Option<&Path>, out: &Path, sets: &[String], quiet: bool) -> Result<()> {
-    let resolved = load(path, sets)?;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("creating output directory {}", out.display()))?;
-    let scene_toml = resolved.to_toml();
-    sphflume::output::write_atomic(&out.join("resolved.toml"), scene_toml.as_bytes())
-        .with_context(|| format!("writing {}", out.join("resolved.toml").display()))?;
-    let mut sim = Simulation::new(&resolved);
-    let o = &resolved.scene.output;
-    let mut diag = sphflume::output::DiagnosticsCsv::create(
-        &out.join("diagnostics.csv"),
-        o.diagnostics_every_step,
-    )
-    .with_context(|| format!("creating {}", out.join("diagnostics.csv").display()))?;
-    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
-    #[cfg(feature = "hdf5")]
-    if o.hdf5 {
-        sinks.push(Box::new(
-            sphflume::snapshot::Hdf5Writer::create(&out.join("particles.h5"), &scene_toml)
-                .context("creating particles.h5")?,
-        ));
+fn run_scene(
+    start: sphflume::job::Start,
+    out: &Path,
+    checkpoint_every: Option<f64>,
+    quiet: bool,
+) -> Result<()> {
+    use sphflume::job::{self, JobError};
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    // First SIGINT/SIGTERM: finish the step, checkpoint, close files. A second one: exit now
+    // (files under their final names are still whole: they are renamed only when complete).
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))
+            .and_then(|_| signal_hook::flag::register(sig, Arc::clone(&stop)))
+            .context("installing the signal handlers")?;
     }
-    #[cfg(feature = "vtk")]
-    if o.vtk {
-        sinks.push(Box::new(
-            sphflume::output::VtuSeries::create(out, &scene_toml)
-                .with_context(|| format!("creating {}/vtk", out.display()))?,
-        ));
-    }
-    if let Some(spec) = &resolved.scene.analysis {
-        sinks.push(Box::new(
-            sphflume::analysis::driver::OnlineAnalysis::new(&resolved, spec, &out.join("analysis"))
-                .map_err(|e| CliError::Input(anyhow::anyhow!("{}: {e}", resolved.source)))?,
-        ));
-    }
-    let mut refs: Vec<&mut dyn FrameSink> = sinks
-        .iter_mut()
-        .map(|b| b.as_mut() as &mut dyn FrameSink)
-        .collect();
-    refs.push(&mut diag);
-    let t_end = resolved.scene.time.end;
     let bar = if quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
         ProgressBar::hidden()
     } else {
@@ -252,12 +268,20 @@ fn run_scene(path: Option<&Path>, out: &Path, sets: &[String], quiet: bool) -> R
             .expect("valid template"),
     );
     let started = std::time::Instant::now();
-    let n = sim.fluid.len();
-    tracing::info!(particles = n, out = %out.display(), "running {}", resolved.scene.scene.name);
-    let result = solver::run(&mut sim, &mut refs, &mut |s: &Simulation| {
+    let mut step0 = None;
+    let opts = job::Options {
+        out: out.to_path_buf(),
+        checkpoint_every,
+        stop: Some(&stop),
+    };
+    tracing::info!(out = %out.display(), "running");
+    let result = job::run(start, &opts, &mut |s: &Simulation| {
+        let s0 = *step0.get_or_insert(s.step.saturating_sub(1));
         if s.step % 20 == 0 {
+            let t_end = s.resolved.scene.time.end;
+            let n = s.fluid.len();
             bar.set_position((1000.0 * s.t / t_end) as u64);
-            let pps = s.step as f64 * n as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            let pps = (s.step - s0) as f64 * n as f64 / started.elapsed().as_secs_f64().max(1e-9);
             bar.set_message(format!(
                 "{:.4}/{t_end} s, Δt {:.2e} s, {n} particles, {:.2e} particle-steps/s",
                 s.t, s.dt, pps
@@ -265,12 +289,22 @@ fn run_scene(path: Option<&Path>, out: &Path, sets: &[String], quiet: bool) -> R
         }
     });
     bar.finish_and_clear();
-    eprintln!("{}", sim.counters.table());
     match result {
-        Ok(sum) => {
+        Ok(job::Outcome { summary: sum, sim }) => {
+            eprintln!("{}", sim.counters.table());
+            if sum.interrupted {
+                return Err(CliError::Interrupted {
+                    t: sim.t,
+                    step: sim.step,
+                    dir: out.display().to_string(),
+                }
+                .into());
+            }
             tracing::info!(
+                particles = sum.n_fluid,
                 steps = sum.steps,
                 frames = sum.frames,
+                checkpoints = sum.checkpoints,
                 wall_s = format!("{:.2}", sum.wall_seconds),
                 particle_steps_per_s = format!("{:.3e}", sum.particle_steps_per_second),
                 fluid_force_evals_per_s =
@@ -284,10 +318,12 @@ fn run_scene(path: Option<&Path>, out: &Path, sets: &[String], quiet: bool) -> R
             );
             Ok(())
         }
-        Err(e @ SolverError::Unphysical { .. }) => Err(anyhow::Error::new(e).context(format!(
-            "run stopped; outputs up to the last good frame are in {}",
-            out.display()
-        ))),
+        Err(JobError::Input(m)) => Err(CliError::Input(anyhow::anyhow!(m)).into()),
+        Err(JobError::Solver(e @ SolverError::Unphysical { .. })) => Err(anyhow::Error::new(e)
+            .context(format!(
+                "run stopped; outputs up to the last good frame are in {}",
+                out.display()
+            ))),
         Err(e) => Err(anyhow::Error::new(e)),
     }
 }

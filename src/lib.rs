@@ -17,6 +17,7 @@
 pub mod analysis;
 pub mod boundary;
 pub mod integrator;
+pub mod job;
 pub mod kernel;
 pub mod neighbours;
 pub mod output;

@@ -1,5 +1,5 @@
 //! The `sphflume` binary: parse, set up logging, run, map errors to exit codes
-//! (2: bad input, 1: failed run).
+//! (2: bad input, 1: failed run, 130: interrupted with a checkpoint).
 mod cli;
 mod cli_analysis;
 
@@ -25,13 +25,10 @@ fn main() {
         for cause in e.chain().skip(1) {
             eprintln!("  caused by: {cause}");
         }
-        let code = if e
-            .chain()
-            .any(|c| c.downcast_ref::<cli::CliError>().is_some())
-        {
-            2
-        } else {
-            1
+        let code = match e.chain().find_map(|c| c.downcast_ref::<cli::CliError>()) {
+            Some(cli::CliError::Interrupted { .. }) => 130,
+            Some(cli::CliError::Input(_)) => 2,
+            None => 1,
         };
         std::process::exit(code);
     }

@@ -5,6 +5,7 @@ mod integration {
     mod common;
     mod neighbours;
     mod operators;
+    mod restart;
     mod scene_input;
     mod snapshots;
     mod solver;

@@ -4,7 +4,7 @@ use crate::real::Real;
 
 /// Running count, mean and sum of squared deviations of several fields on n nodes.
 /// A NaN sample is a dry node: it is not counted.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Welford {
     /// Nodes.
     pub nodes: usize,
@@ -94,7 +94,7 @@ impl Welford {
 
 /// Phase bins of one period: bin k is centred on phase k/N (covers [(k − ½)/N, (k + ½)/N)),
 /// so samples taken every T/N from the reference time fall on bin centres exactly.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseAverage {
     /// Period T (s).
     pub period: Real,

@@ -39,6 +39,17 @@ impl OnlineAnalysis {
             summary: None,
         })
     }
+    /// Continue from a checkpoint's state of this sink.
+    pub fn resume(
+        resolved: &Resolved,
+        spec: &AnalysisSpec,
+        out: &Path,
+        state: &[u8],
+    ) -> Result<Self, AnalysisError> {
+        let mut s = Self::new(resolved, spec, out)?;
+        s.analyzer.restore_state(state)?;
+        Ok(s)
+    }
     /// The analyzer (accumulators, settings).
     pub fn analyzer(&self) -> &Analyzer {
         &self.analyzer
@@ -46,6 +57,15 @@ impl OnlineAnalysis {
 }
 
 impl FrameSink for OnlineAnalysis {
+    fn name(&self) -> &'static str {
+        "analysis"
+    }
+    fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
+        self.analyzer.save_state().map_err(|e| e.to_string())
+    }
+    fn suspend(&mut self, _sim: &Simulation) -> Result<(), String> {
+        self.analyzer.suspend().map_err(|e| e.to_string())
+    }
     fn interval(&self) -> Option<Real> {
         Some(self.interval)
     }

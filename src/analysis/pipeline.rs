@@ -113,7 +113,7 @@ pub const GRID_FIELDS: [(&str, &str, Option<&str>, &str); 9] = [
 const NGF: usize = GRID_FIELDS.len();
 
 /// One frame's fields on one grid: `GRID_FIELDS` order, then coverage.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GridFrame {
     /// Time (s).
     pub time: Real,
@@ -124,7 +124,7 @@ pub struct GridFrame {
 }
 
 /// What a finished analysis did (also `summary.json`).
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Frames processed.
     pub frames: u64,
@@ -181,6 +181,34 @@ struct WaveState {
     #[cfg(feature = "netcdf")]
     nc: Option<NcFile>,
     frames: usize,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct GridSaved {
+    mean: Option<Welford>,
+    phase: Option<PhaseAverage>,
+    nc_frames: usize,
+    vti: Vec<(Real, String)>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SurfaceSaved {
+    tracker: BreakingTracker,
+    frames: usize,
+    vtp: Vec<(Real, String)>,
+    recent: Vec<(GridFrame, SurfaceLine)>,
+    kept: Vec<(GridFrame, SurfaceLine)>,
+    after_due: Option<Real>,
+}
+
+/// What a checkpoint stores of an analysis in progress.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct AnalyzerState {
+    grids: Vec<GridSaved>,
+    points: Vec<usize>,
+    surface: Option<SurfaceSaved>,
+    waves: Option<usize>,
+    summary: Summary,
 }
 
 /// The analysis of one run.
@@ -658,6 +686,131 @@ impl Analyzer {
         Ok(())
     }
 
+    /// The per-frame NetCDF series with their file names and frame counts (0: not created).
+    #[cfg(feature = "netcdf")]
+    fn series(&mut self) -> Vec<(String, usize, &mut Option<NcFile>)> {
+        let mut v = Vec::new();
+        for gs in &mut self.grids {
+            v.push((
+                format!("grid_{}.nc", gs.grid.name),
+                gs.nc_frames,
+                &mut gs.nc,
+            ));
+        }
+        for ps in &mut self.points {
+            v.push((format!("{}.nc", ps.set.name), ps.frames, &mut ps.nc));
+        }
+        if let Some(ss) = &mut self.surface {
+            v.push(("surface.nc".into(), ss.frames, &mut ss.nc));
+        }
+        if let Some(ws) = &mut self.waves {
+            v.push(("wave_gauges.nc".into(), ws.frames, &mut ws.nc));
+        }
+        v
+    }
+
+    /// Close and rename every open series; their names.
+    fn close_series(&mut self) -> Result<Vec<String>, AnalysisError> {
+        #[allow(unused_mut)]
+        let mut files = Vec::new();
+        #[cfg(feature = "netcdf")]
+        for (name, _, nc) in self.series() {
+            if let Some(nc) = nc {
+                nc.finish().map_err(out_err)?;
+                files.push(name);
+            }
+        }
+        Ok(files)
+    }
+
+    /// The accumulators and counters of the analysis so far, for a checkpoint; the open
+    /// series are flushed to disk first.
+    pub fn save_state(&mut self) -> Result<Vec<u8>, AnalysisError> {
+        #[cfg(feature = "netcdf")]
+        for (_, _, nc) in self.series() {
+            if let Some(nc) = nc {
+                nc.sync().map_err(out_err)?;
+            }
+        }
+        let st = AnalyzerState {
+            grids: self
+                .grids
+                .iter()
+                .map(|g| GridSaved {
+                    mean: g.mean.clone(),
+                    phase: g.phase.clone(),
+                    nc_frames: g.nc_frames,
+                    vti: g.vti.clone(),
+                })
+                .collect(),
+            points: self.points.iter().map(|p| p.frames).collect(),
+            surface: self.surface.as_ref().map(|s| SurfaceSaved {
+                tracker: s.tracker.clone(),
+                frames: s.frames,
+                vtp: s.vtp.clone(),
+                recent: s.recent.iter().cloned().collect(),
+                kept: s.kept.clone(),
+                after_due: s.after_due,
+            }),
+            waves: self.waves.as_ref().map(|w| w.frames),
+            summary: self.summary.clone(),
+        };
+        postcard::to_stdvec(&st).map_err(|e| out_err(format!("analysis checkpoint: {e}")))
+    }
+
+    /// Continue from a checkpoint's state (the analyzer must be built from the same spec):
+    /// accumulators restored, the series reopened for appending.
+    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), AnalysisError> {
+        let bad = |what: &str| out_err(format!("analysis checkpoint: {what}"));
+        let st: AnalyzerState = postcard::from_bytes(bytes).map_err(|e| bad(&e.to_string()))?;
+        if st.grids.len() != self.grids.len()
+            || st.points.len() != self.points.len()
+            || st.surface.is_some() != self.surface.is_some()
+            || st.waves.is_some() != self.waves.is_some()
+        {
+            return Err(bad(
+                "grids, gauges or surface differ from the scene's [analysis]",
+            ));
+        }
+        for (g, s) in self.grids.iter_mut().zip(st.grids) {
+            g.mean = s.mean;
+            g.phase = s.phase;
+            g.nc_frames = s.nc_frames;
+            g.vti = s.vti;
+        }
+        for (p, n) in self.points.iter_mut().zip(st.points) {
+            p.frames = n;
+        }
+        if let (Some(ss), Some(s)) = (&mut self.surface, st.surface) {
+            ss.tracker = s.tracker;
+            ss.frames = s.frames;
+            ss.vtp = s.vtp;
+            ss.recent = s.recent.into();
+            ss.kept = s.kept;
+            ss.after_due = s.after_due;
+        }
+        if let (Some(ws), Some(n)) = (&mut self.waves, st.waves) {
+            ws.frames = n;
+        }
+        self.summary = st.summary;
+        #[cfg(feature = "netcdf")]
+        {
+            let out = self.ctx.out.clone();
+            for (name, frames, nc) in self.series() {
+                if frames > 0 {
+                    *nc = Some(NcFile::reopen(&out.join(name)).map_err(out_err)?);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Close the series written so far (an interrupted run); the averages and figures are
+    /// written by the resumed run's [`Analyzer::finish`].
+    pub fn suspend(&mut self) -> Result<(), AnalysisError> {
+        self.close_series().map(|_| ())
+    }
+
     /// Write the averages, the breaking frames, figures and `summary.json`; close every file.
     /// Safe to call twice (the second call does nothing).
     pub fn finish(&mut self) -> Result<Summary, AnalysisError> {
@@ -668,35 +821,8 @@ impl Analyzer {
         let t3 = std::time::Instant::now();
         let out = self.ctx.out.clone();
         let prov = self.ctx.provenance.clone();
-        let mut files = Vec::new();
         // Close the series first, so they are complete whatever follows.
-        #[cfg(feature = "netcdf")]
-        {
-            for gs in &mut self.grids {
-                if let Some(nc) = &mut gs.nc {
-                    nc.finish().map_err(out_err)?;
-                    files.push(format!("grid_{}.nc", gs.grid.name));
-                }
-            }
-            for ps in &mut self.points {
-                if let Some(nc) = &mut ps.nc {
-                    nc.finish().map_err(out_err)?;
-                    files.push(format!("{}.nc", ps.set.name));
-                }
-            }
-            if let Some(ss) = &mut self.surface {
-                if let Some(nc) = &mut ss.nc {
-                    nc.finish().map_err(out_err)?;
-                    files.push("surface.nc".into());
-                }
-            }
-            if let Some(ws) = &mut self.waves {
-                if let Some(nc) = &mut ws.nc {
-                    nc.finish().map_err(out_err)?;
-                    files.push("wave_gauges.nc".into());
-                }
-            }
-        }
+        let mut files = self.close_series()?;
         let mut mean_surface: Option<(usize, GridFrame, SurfaceLine)> = None;
         for (gi, gs) in self.grids.iter().enumerate() {
             let g = &gs.grid;

@@ -260,7 +260,7 @@ pub fn derivative(s: &[Real], f: &[Real]) -> Vec<Real> {
 }
 
 /// The surface-parallel analysis of one line.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SurfaceLine {
     /// Arc length from the line's start (m).
     pub s: Vec<Real>,
@@ -412,7 +412,7 @@ pub fn cavities(lines: &[Contour], min_area: Real) -> Vec<(Vec2, Real)> {
 }
 
 /// A breaking event seen in a sequence of frames.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BreakingEvent {
     /// Time the front face first turned vertical (s).
     pub t_break: Real,
@@ -431,7 +431,7 @@ pub struct BreakingEvent {
 /// Follows the main surface from frame to frame and records the first breaking event after
 /// `detect_after`: overturning by more than `min_back` (m), then the first closed cavity
 /// (or a self-intersection of the line).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BreakingTracker {
     /// Ignore frames before this time (s): the paddle ramp, the first waves.
     pub detect_after: Real,

@@ -64,6 +64,27 @@ impl NcFile {
         })
     }
 
+    /// Reopen a file for appending after a checkpoint: under its final name (an interrupted
+    /// run, renamed back to the temporary one) or its temporary name (a killed run).
+    pub fn reopen(path: &Path) -> Result<Self, String> {
+        let tmp = crate::snapshot::part_path(path);
+        if path.exists() {
+            std::fs::rename(path, &tmp).map_err(|e| err(path, "rename for resuming", e))?;
+        }
+        let file = netcdf::append(&tmp).map_err(|e| err(&tmp, "reopen for resuming", e))?;
+        Ok(Self {
+            file: Some(file),
+            tmp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Flush to disk (at checkpoints).
+    pub fn sync(&mut self) -> Result<(), String> {
+        let tmp = self.tmp.clone();
+        self.f().sync().map_err(|e| err(&tmp, "sync", e))
+    }
+
     fn f(&mut self) -> &mut netcdf::FileMut {
         self.file.as_mut().expect("file not finished")
     }

@@ -30,6 +30,15 @@ impl VtuSeries {
         })
     }
 
+    /// Continue after a checkpoint whose state is `state` (the `.pvd` entries so far);
+    /// frame files written after the checkpoint are overwritten as the run redoes them.
+    pub fn resume(out_dir: &Path, scene: &str, state: &[u8]) -> Result<Self, String> {
+        let mut s =
+            Self::create(out_dir, scene).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+        s.entries = postcard::from_bytes(state).map_err(|e| format!("checkpoint, vtk: {e}"))?;
+        Ok(s)
+    }
+
     /// Write one frame.
     pub fn write(&mut self, f: &Frame) -> Result<(), String> {
         let name = format!("frame_{:06}.vtu", self.entries.len());
@@ -106,6 +115,12 @@ pub fn write_pvd(pvd: &Path, entries: &[(f64, String)], comment: &str) -> Result
 }
 
 impl FrameSink for VtuSeries {
+    fn name(&self) -> &'static str {
+        "vtk"
+    }
+    fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
+        postcard::to_stdvec(&self.entries).map_err(|e| e.to_string())
+    }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         self.write(&Frame::from_sim(sim))
     }

@@ -2,7 +2,7 @@
 use crate::real::{Real, Vec2};
 
 /// Fluid particles. Optional per-term blocks (k-ε) are added by the terms that need them.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FluidParticles {
     /// Position (m).
     pub pos: Vec<Vec2>,

@@ -61,6 +61,46 @@ impl Hdf5Writer {
         })
     }
 
+    /// Continue a file after a checkpoint that had written `frames` frames: the file under
+    /// its final name (an interrupted run) or its temporary name (a killed one) is reopened
+    /// under the temporary name and frames after the checkpoint are dropped.
+    pub fn resume(path: &Path, frames: usize) -> Result<Self, SnapshotError> {
+        let tmp = part_path(path);
+        if path.exists() {
+            std::fs::rename(path, &tmp).map_err(|e| SnapshotError::Hdf5 {
+                path: path.to_path_buf(),
+                what: "rename for resuming".into(),
+                message: e.to_string(),
+            })?;
+        }
+        let file = hdf5::File::open_rw(&tmp).map_err(h5err(&tmp, "reopen for resuming"))?;
+        let group = file.group("frames").map_err(h5err(&tmp, "/frames"))?;
+        let names = group.member_names().map_err(h5err(&tmp, "/frames"))?;
+        let mut have = 0;
+        for n in names {
+            match n.parse::<usize>() {
+                Ok(k) if k < frames => have += 1,
+                _ => group
+                    .unlink(&n)
+                    .map_err(h5err(&tmp, &format!("/frames/{n}")))?,
+            }
+        }
+        if have != frames {
+            return Err(SnapshotError::Format {
+                path: tmp,
+                what: "frames before the checkpoint".into(),
+                expected: frames.to_string(),
+                found: have.to_string(),
+            });
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(file),
+            frames,
+        })
+    }
+
     /// Append a frame.
     pub fn write(&mut self, f: &Frame) -> Result<(), SnapshotError> {
         let tmp = &self.tmp;
@@ -113,6 +153,13 @@ impl Hdf5Writer {
 }
 
 impl FrameSink for Hdf5Writer {
+    fn name(&self) -> &'static str {
+        "particles.h5"
+    }
+    fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
+        // Every frame is flushed when written: the count is the whole state.
+        postcard::to_stdvec(&self.frames).map_err(|e| e.to_string())
+    }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         self.write(&Frame::from_sim(sim)).map_err(|e| e.to_string())
     }

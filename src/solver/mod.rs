@@ -1,12 +1,14 @@
 //! The simulation: state, the two-stage step, the stability guard and the run driver.
 
+pub mod checkpoint;
 pub mod counters;
 mod passes;
 mod run;
 
+pub use checkpoint::{Checkpoint, Schedule, SolverState};
 pub use counters::Counters;
 pub use passes::Workspace;
-pub use run::{run, FrameSink, RunSummary};
+pub use run::{run, run_with, CheckpointFn, Control, FrameSink, RunSummary};
 
 use crate::boundary::{Ghosts, WallSet, WallState};
 use crate::kernel::Kernel;
@@ -389,26 +391,22 @@ impl Simulation {
         self.ws.assemble_pressure(&self.fluid, &self.ghosts);
     }
 
-    /// Reorder fluid particles into cell order (memory locality of the pair loops).
+    /// Reorder fluid particles into cell order (memory locality of the pair loops). The order
+    /// comes from the current positions, not the last stage's list, so that a run resumed from
+    /// a checkpoint reorders exactly as an uninterrupted one.
     fn reorder(&mut self) {
-        let n = self.fluid.len() as u32;
-        if self.cells.cell_order().len() < n as usize {
+        let n = self.fluid.len();
+        if n == 0 {
             return;
         }
-        let order: Vec<u32> = self
-            .cells
-            .cell_order()
-            .iter()
-            .copied()
-            .filter(|&j| j < n)
-            .collect();
-        if order.len() == n as usize {
-            self.fluid.reorder(&order);
-            // The leapfrog's stored rates are per particle: they follow the permutation.
-            if self.ws.vx.len() == n as usize {
-                self.ws.vx = order.iter().map(|&o| self.ws.vx[o as usize]).collect();
-                self.ws.drho = order.iter().map(|&o| self.ws.drho[o as usize]).collect();
-            }
+        self.cells.build(&self.fluid.pos, self.set.support_radius());
+        let order = self.cells.cell_order().to_vec();
+        debug_assert_eq!(order.len(), n);
+        self.fluid.reorder(&order);
+        // The leapfrog's stored rates are per particle: they follow the permutation.
+        if self.ws.vx.len() == n {
+            self.ws.vx = order.iter().map(|&o| self.ws.vx[o as usize]).collect();
+            self.ws.drho = order.iter().map(|&o| self.ws.drho[o as usize]).collect();
         }
     }
 

@@ -48,6 +48,9 @@ impl DamBreakTracker {
 }
 
 impl FrameSink for DamBreakTracker {
+    fn name(&self) -> &'static str {
+        "dam_break_tracker"
+    }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         if sim.step == 0 {
             self.record(sim);

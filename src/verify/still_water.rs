@@ -95,6 +95,9 @@ impl StillWaterTracker {
 }
 
 impl FrameSink for StillWaterTracker {
+    fn name(&self) -> &'static str {
+        "still_water_tracker"
+    }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         self.record(sim);
         Ok(())

@@ -19,6 +19,9 @@ fn test_hdf5_frames_round_trip_bitwise() {
     let mut frames = Vec::new();
     struct Keep<'a>(&'a mut Vec<Frame>);
     impl FrameSink for Keep<'_> {
+        fn name(&self) -> &'static str {
+            "keep"
+        }
         fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
             self.0.push(Frame::from_sim(sim));
             Ok(())

@@ -1,0 +1,222 @@
+//! A run job: a resolved scene (or a checkpoint) → the simulation and its output sinks →
+//! the run loop with checkpoints and clean interruption. `sphflume run` is a thin shell
+//! around [`run`]; tests call it directly.
+//!
+//! Files of a job directory: `resolved.toml`, `diagnostics.csv`, `particles.h5`,
+//! `particles.pvd` + `vtk/`, `analysis/`, and `checkpoint.bin` while the run is resumable
+//! (removed when it completes). Every file is written under a temporary name and renamed
+//! when whole.
+use crate::real::Real;
+use crate::scene::Resolved;
+use crate::solver::{self, Checkpoint, Control, FrameSink, RunSummary, Schedule, Simulation};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// Name of the checkpoint file in a job directory.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// Why a job did not complete.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// Bad input (exit code 2): a checkpoint or analysis table that cannot be used.
+    #[error("{0}")]
+    Input(String),
+    /// Setting up or writing an output failed.
+    #[error("{0}")]
+    Output(String),
+    /// The run stopped (stability guard, or an output failed while running).
+    #[error(transparent)]
+    Solver(#[from] solver::SolverError),
+}
+
+/// How a job starts.
+pub enum Start {
+    /// A new run of this scene.
+    Fresh(Box<Resolved>),
+    /// Continue the run whose checkpoint is in the job directory.
+    Resume,
+}
+
+/// Job settings.
+pub struct Options<'a> {
+    /// Job directory.
+    pub out: PathBuf,
+    /// Simulated seconds between checkpoints (none: only on interruption).
+    pub checkpoint_every: Option<Real>,
+    /// Set by a signal handler to stop after the current step.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+/// A job that ended (completed or interrupted with a checkpoint).
+pub struct Outcome {
+    /// The run loop's summary (`interrupted` tells which).
+    pub summary: RunSummary,
+    /// The simulation at the end (counters, final state).
+    pub sim: Simulation,
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> JobError + '_ {
+    move |e| JobError::Output(format!("{}: {e}", path.display()))
+}
+
+/// Set up, run and close a job. `progress` is called after every step.
+pub fn run(
+    start: Start,
+    opts: &Options,
+    progress: &mut dyn FnMut(&Simulation),
+) -> Result<Outcome, JobError> {
+    let out = &opts.out;
+    let ck_path = out.join(CHECKPOINT);
+    let (resolved, ck) = match start {
+        Start::Fresh(r) => (*r, None),
+        Start::Resume => {
+            let ck = Checkpoint::read(&ck_path).map_err(|e| {
+                JobError::Input(format!(
+                    "{e} (allowed: a directory left by an interrupted or checkpointed run)"
+                ))
+            })?;
+            let r: Resolved = toml::from_str(&ck.scene).map_err(|e| {
+                JobError::Input(format!("{}: stored scene: {e}", ck_path.display()))
+            })?;
+            if ck.version != crate::VERSION {
+                tracing::warn!(
+                    "{} was written by sphflume {}, this is {}: the continuation need not be bitwise identical",
+                    ck_path.display(),
+                    ck.version,
+                    crate::VERSION
+                );
+            }
+            (r, Some(ck))
+        }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let scene_toml = resolved.to_toml();
+    if ck.is_none() {
+        // A stale checkpoint of an earlier run in this directory must not be resumed later.
+        if ck_path.exists() {
+            std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
+        }
+        let p = out.join("resolved.toml");
+        crate::output::write_atomic(&p, scene_toml.as_bytes()).map_err(io(&p))?;
+    }
+    let mut sim = Simulation::new(&resolved);
+    if let Some(ck) = &ck {
+        sim.restore_state(ck.solver.clone())
+            .map_err(|e| JobError::Input(format!("{}: {e}", ck_path.display())))?;
+    }
+    let mut sinks = make_sinks(&resolved, out, &scene_toml, ck.as_ref())?;
+    let mut refs: Vec<&mut dyn FrameSink> = sinks
+        .iter_mut()
+        .map(|b| b.as_mut() as &mut dyn FrameSink)
+        .collect();
+    let mut write_ck = |sim: &Simulation,
+                        sched: &Schedule,
+                        sinks: &mut [&mut dyn FrameSink]|
+     -> Result<(), String> {
+        let mut states = Vec::with_capacity(sinks.len());
+        for s in sinks.iter_mut() {
+            states.push((s.name().to_string(), s.checkpoint()?));
+        }
+        Checkpoint {
+            version: crate::VERSION.to_string(),
+            scene: scene_toml.clone(),
+            solver: sim.save_state(),
+            schedule: sched.clone(),
+            sinks: states,
+        }
+        .write(&ck_path)?;
+        tracing::info!(
+            t = sim.t,
+            step = sim.step,
+            "checkpoint {}",
+            ck_path.display()
+        );
+        Ok(())
+    };
+    let ctl = Control {
+        stop: opts.stop,
+        checkpoint_every: opts.checkpoint_every,
+        checkpoint: Some(&mut write_ck),
+        resume: ck.map(|c| c.schedule),
+    };
+    let summary = solver::run_with(&mut sim, &mut refs, progress, ctl)?;
+    if !summary.interrupted && ck_path.exists() {
+        // The run is complete: nothing is left to resume.
+        std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
+    }
+    Ok(Outcome { summary, sim })
+}
+
+/// The scene's sinks, new or continued from their checkpointed states.
+fn make_sinks(
+    resolved: &Resolved,
+    out: &Path,
+    #[allow(unused_variables)] scene_toml: &str,
+    ck: Option<&Checkpoint>,
+) -> Result<Vec<Box<dyn FrameSink>>, JobError> {
+    let o = &resolved.scene.output;
+    // The state a checkpoint holds for a sink; missing = a damaged or foreign checkpoint.
+    let state = |name: &str| -> Result<Option<&[u8]>, JobError> {
+        match ck {
+            None => Ok(None),
+            Some(c) => c.sink(name).map(Some).ok_or_else(|| {
+                JobError::Input(format!(
+                    "{}: holds no state for output '{name}'",
+                    out.join(CHECKPOINT).display()
+                ))
+            }),
+        }
+    };
+    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    #[cfg(feature = "hdf5")]
+    if o.hdf5 {
+        use crate::snapshot::Hdf5Writer;
+        let path = out.join("particles.h5");
+        let w = match state("particles.h5")? {
+            None => Hdf5Writer::create(&path, scene_toml),
+            Some(b) => {
+                let frames: usize = postcard::from_bytes(b)
+                    .map_err(|e| JobError::Input(format!("checkpoint, particles.h5: {e}")))?;
+                Hdf5Writer::resume(&path, frames)
+            }
+        }
+        .map_err(|e| JobError::Output(e.to_string()))?;
+        sinks.push(Box::new(w));
+    }
+    #[cfg(feature = "vtk")]
+    if o.vtk {
+        use crate::output::VtuSeries;
+        let v = match state("vtk")? {
+            None => VtuSeries::create(out, scene_toml)
+                .map_err(|e| format!("{}/vtk: {e}", out.display())),
+            Some(b) => VtuSeries::resume(out, scene_toml, b),
+        }
+        .map_err(JobError::Output)?;
+        sinks.push(Box::new(v));
+    }
+    if let Some(spec) = &resolved.scene.analysis {
+        use crate::analysis::driver::OnlineAnalysis;
+        let dir = out.join("analysis");
+        let a = match state("analysis")? {
+            None => OnlineAnalysis::new(resolved, spec, &dir),
+            Some(b) => OnlineAnalysis::resume(resolved, spec, &dir, b),
+        }
+        .map_err(|e| match e {
+            crate::analysis::pipeline::AnalysisError::Input(m) => {
+                JobError::Input(format!("{}: {m}", resolved.source))
+            }
+            e => JobError::Output(e.to_string()),
+        })?;
+        sinks.push(Box::new(a));
+    }
+    let path = out.join("diagnostics.csv");
+    let d = match state("diagnostics.csv")? {
+        None => crate::output::DiagnosticsCsv::create(&path, o.diagnostics_every_step)
+            .map_err(|e| format!("{}: {e}", path.display())),
+        Some(b) => crate::output::DiagnosticsCsv::resume(&path, o.diagnostics_every_step, b),
+    }
+    .map_err(JobError::Output)?;
+    sinks.push(Box::new(d));
+    Ok(sinks)
+}

@@ -1,0 +1,425 @@
+//! Checkpoint and restart: a run stopped and resumed gives the same bits as one never stopped,
+//! particles, diagnostics, VTK frames and the online analysis' series and averages alike.
+//! The reference is the uninterrupted run itself: equality is bitwise, no tolerance.
+use super::common::scene;
+use sphflume::job::{self, Options, Start, CHECKPOINT};
+use sphflume::solver::Simulation;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+const DAM: &str = include_str!("../../pipelines/dam_break.toml");
+
+/// Analysis online: a grid with time and phase means, a gauge, a profile, the surface
+/// tracker and elevation gauges: every accumulator a checkpoint has to carry.
+pub const ANALYSIS: &str = r#"
+[analysis]
+interval = 0.02
+method = "first-order"
+figures = false
+[analysis.average]
+period = 0.1
+start = 0.05
+periods = 2
+phase_bins = 4
+[analysis.surface]
+depth = 0.05
+detect_after = 0.0
+[[analysis.grids]]
+name = "tank"
+x = [0.0, 4.0]
+z = [0.0, 2.2]
+spacing = 0.1
+[[analysis.gauges]]
+name = "far_wall"
+x = 3.9
+z = 0.1
+[[analysis.profiles]]
+name = "column"
+x = 0.5
+z_range = [0.05, 2.0]
+dz = 0.05
+[analysis.wave_gauges]
+x = [0.5, 2.0]
+z_range = [0.0, 2.2]
+"#;
+
+pub const SETS: &[&str] = &[
+    "fluid.spacing=0.1",
+    "fluid.sound_speed=70",
+    "time.end=0.3",
+    "time.reorder_every=7",
+    "output.interval=0.02",
+];
+
+fn run_to_end(dir: &Path, sets: &[&str]) -> job::Outcome {
+    let text = format!("{DAM}\n{ANALYSIS}");
+    let r = scene(&text, sets);
+    let opts = Options {
+        out: dir.to_path_buf(),
+        checkpoint_every: None,
+        stop: None,
+    };
+    job::run(Start::Fresh(Box::new(r)), &opts, &mut |_| {}).unwrap()
+}
+
+/// Every file of `a` has a twin in `b` with the same content (NetCDF: every variable's bits;
+/// HDF5: every frame; else bytes).
+pub fn assert_same_outputs(a: &Path, b: &Path) {
+    let mut n = 0;
+    for entry in walk(a) {
+        let rel = entry.strip_prefix(a).unwrap();
+        let other = b.join(rel);
+        assert!(other.exists(), "{} missing after resume", rel.display());
+        let name = rel.to_string_lossy();
+        if name.ends_with(".nc") {
+            assert_nc_equal(&entry, &other);
+        } else if name.ends_with(".h5") {
+            let (ra, rb) = (
+                sphflume::snapshot::Hdf5Reader::open(&entry).unwrap(),
+                sphflume::snapshot::Hdf5Reader::open(&other).unwrap(),
+            );
+            assert_eq!(ra.len(), rb.len(), "{name}: frames");
+            for k in 0..ra.len() {
+                assert_eq!(ra.read(k).unwrap(), rb.read(k).unwrap(), "{name} frame {k}");
+            }
+        } else if name.ends_with("summary.json") {
+            // Wall times differ; everything else must not.
+            let strip = |p: &Path| {
+                let mut v: serde_json::Value =
+                    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+                v.as_object_mut().unwrap().remove("seconds");
+                v
+            };
+            assert_eq!(strip(&entry), strip(&other), "{name}");
+        } else {
+            assert!(
+                std::fs::read(&entry).unwrap() == std::fs::read(&other).unwrap(),
+                "{name} differs"
+            );
+        }
+        n += 1;
+    }
+    assert!(n > 10, "only {n} files compared");
+}
+
+fn walk(d: &Path) -> Vec<std::path::PathBuf> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(d).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            v.extend(walk(&p));
+        } else {
+            v.push(p);
+        }
+    }
+    v.sort();
+    v
+}
+
+fn assert_nc_equal(a: &Path, b: &Path) {
+    let (fa, fb) = (netcdf::open(a).unwrap(), netcdf::open(b).unwrap());
+    let mut vars = 0;
+    for va in fa.variables() {
+        let vb = fb
+            .variable(&va.name())
+            .unwrap_or_else(|| panic!("{}: {} missing", b.display(), va.name()));
+        let (xa, xb) = (
+            va.get_values::<f64, _>(..).unwrap(),
+            vb.get_values::<f64, _>(..).unwrap(),
+        );
+        assert_eq!(xa.len(), xb.len(), "{}: {}", a.display(), va.name());
+        assert!(
+            xa.iter().zip(&xb).all(|(p, q)| p.to_bits() == q.to_bits()),
+            "{}: {} differs",
+            a.display(),
+            va.name()
+        );
+        vars += 1;
+    }
+    assert!(vars > 0, "{}: no variables", a.display());
+}
+
+#[test]
+fn test_stopped_and_resumed_run_is_bitwise_identical() {
+    let base = tempfile::tempdir().unwrap();
+    let (a, b) = (base.path().join("a"), base.path().join("b"));
+    let full = run_to_end(&a, SETS);
+    assert!(!full.summary.interrupted);
+    assert!(
+        !a.join(CHECKPOINT).exists(),
+        "a complete run leaves no checkpoint"
+    );
+
+    // Stop between frames and off the reorder cycle, mid-way through the averaging window.
+    let stop = AtomicBool::new(false);
+    let stop_at = full.summary.steps / 2 + 3;
+    let text = format!("{DAM}\n{ANALYSIS}");
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: Some(0.07),
+        stop: Some(&stop),
+    };
+    let first = job::run(
+        Start::Fresh(Box::new(scene(&text, SETS))),
+        &opts,
+        &mut |s: &Simulation| {
+            if s.step == stop_at {
+                stop.store(true, Ordering::SeqCst);
+            }
+        },
+    )
+    .unwrap();
+    assert!(first.summary.interrupted);
+    assert_eq!(first.sim.step, stop_at);
+    assert!(
+        first.summary.checkpoints >= 2,
+        "periodic and final checkpoints"
+    );
+    assert!(b.join(CHECKPOINT).exists());
+    // Interrupted: the series are closed under their final names, no temporary file is left,
+    // and the end-of-run products (means) are not written yet.
+    assert!(b.join("particles.h5").exists());
+    assert!(b.join("analysis/grid_tank.nc").exists());
+    assert!(!b.join("analysis/mean_tank.nc").exists());
+    assert!(walk(&b)
+        .iter()
+        .all(|p| !p.to_string_lossy().contains(".part")));
+
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: None,
+    };
+    let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
+    assert!(!second.summary.interrupted);
+    assert_eq!(
+        first.summary.steps + second.summary.steps,
+        full.summary.steps
+    );
+    assert!(!b.join(CHECKPOINT).exists());
+    assert_eq!(second.sim.fluid, full.sim.fluid, "final particles");
+    assert!(a.join("analysis/mean_tank.nc").exists());
+    assert!(a.join("analysis/phase_tank.nc").exists());
+    assert_same_outputs(&a, &b);
+}
+
+#[test]
+fn test_leapfrog_rates_survive_a_restart() {
+    // The leapfrog reuses the last step's half-drift rates: they are part of the state.
+    let sets: Vec<&str> = SETS
+        .iter()
+        .copied()
+        .chain(["time.integrator=leapfrog", "time.end=0.1"])
+        .collect();
+    let base = tempfile::tempdir().unwrap();
+    let (a, b) = (base.path().join("a"), base.path().join("b"));
+    let full = run_to_end(&a, &sets);
+    let stop = AtomicBool::new(false);
+    let stop_at = full.summary.steps / 3;
+    let text = format!("{DAM}\n{ANALYSIS}");
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: Some(&stop),
+    };
+    job::run(
+        Start::Fresh(Box::new(scene(&text, &sets))),
+        &opts,
+        &mut |s: &Simulation| {
+            if s.step == stop_at {
+                stop.store(true, Ordering::SeqCst);
+            }
+        },
+    )
+    .unwrap();
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: None,
+    };
+    let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
+    assert_eq!(second.sim.fluid, full.sim.fluid);
+    assert_same_outputs(&a, &b);
+}
+
+#[test]
+fn test_resume_without_checkpoint_is_bad_input() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("keep.txt"), "x").unwrap();
+    let opts = Options {
+        out: d.path().to_path_buf(),
+        checkpoint_every: None,
+        stop: None,
+    };
+    let Err(e) = job::run(Start::Resume, &opts, &mut |_| {}) else {
+        panic!("resumed without a checkpoint")
+    };
+    assert!(matches!(e, job::JobError::Input(_)), "{e}");
+    assert!(e.to_string().contains(CHECKPOINT), "{e}");
+    // A damaged checkpoint is named as such.
+    std::fs::write(d.path().join(CHECKPOINT), b"sphflume-ckpt-1\n\x01\x02").unwrap();
+    let Err(e) = job::run(Start::Resume, &opts, &mut |_| {}) else {
+        panic!("resumed from garbage")
+    };
+    assert!(e.to_string().contains("damaged checkpoint"), "{e}");
+    assert_eq!(std::fs::read(d.path().join("keep.txt")).unwrap(), b"x");
+}
+
+/// Every file under its final name in `dir` opens with its format's reader and holds whole
+/// data (HDF5: every frame; NetCDF: every variable; VTK XML: parsed by vtkio); temporary
+/// `.part` files are allowed only after a hard kill.
+fn assert_all_files_open(dir: &Path, allow_part: bool) -> usize {
+    let mut n = 0;
+    for p in walk(dir) {
+        let name = p.to_string_lossy().to_string();
+        if name.contains(".part") {
+            assert!(allow_part, "{name} left behind by a clean stop");
+            continue;
+        }
+        let ext = p.extension().map(|e| e.to_string_lossy().to_string());
+        match ext.as_deref() {
+            Some("h5") => {
+                let r = sphflume::snapshot::Hdf5Reader::open(&p).unwrap();
+                for k in 0..r.len() {
+                    r.read(k).unwrap_or_else(|e| panic!("{name}: {e}"));
+                }
+            }
+            Some("nc") => {
+                let f = netcdf::open(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
+                for v in f.variables() {
+                    v.get_values::<f64, _>(..)
+                        .unwrap_or_else(|e| panic!("{name}: {}: {e}", v.name()));
+                }
+            }
+            Some("vtu" | "vti" | "vtp") => {
+                vtkio::Vtk::import(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+            Some("pvd") => {
+                let s = std::fs::read_to_string(&p).unwrap();
+                assert!(s.trim_end().ends_with("</VTKFile>"), "{name} truncated");
+            }
+            Some("toml") => {
+                toml::from_str::<toml::Table>(&std::fs::read_to_string(&p).unwrap())
+                    .unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+            Some("csv") => {
+                let s = std::fs::read_to_string(&p).unwrap();
+                let cols = s.lines().nth(1).unwrap().split(',').count();
+                assert!(s.ends_with('\n'), "{name}: last row cut");
+                assert!(
+                    s.lines().skip(2).all(|l| l.split(',').count() == cols),
+                    "{name}"
+                );
+            }
+            Some("bin") => {
+                sphflume::solver::Checkpoint::read(&p).unwrap_or_else(|e| panic!("{e}"));
+            }
+            _ => panic!("unexpected file {name}"),
+        }
+        n += 1;
+    }
+    n
+}
+
+fn rows(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .map(|s| s.lines().count().saturating_sub(2))
+        .unwrap_or(0)
+}
+
+/// Poll until `cond` holds (the run makes progress) or fail after a minute.
+fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !cond() {
+        assert!(t0.elapsed().as_secs() < 60, "timed out waiting for {what}");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
+    use std::process::{Command, Stdio};
+    let base = tempfile::tempdir().unwrap();
+    let scene_path = base.path().join("dam_analysis.toml");
+    std::fs::write(&scene_path, format!("{DAM}\n{ANALYSIS}")).unwrap();
+    let bin = env!("CARGO_BIN_EXE_sphflume");
+    // Long enough (a few seconds) to be caught mid-way.
+    let sets = [
+        "fluid.spacing=0.025",
+        "fluid.sound_speed=120",
+        "time.end=0.4",
+        "output.interval=0.02",
+    ];
+    let cmd = |out: &Path| {
+        let mut c = Command::new(bin);
+        c.args(["-q", "run"]).arg(&scene_path).arg("--out").arg(out);
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        c
+    };
+    let reference = base.path().join("ref");
+    assert!(cmd(&reference).status().unwrap().success());
+    // Determinism: one thread gives the same bits as two (particles, frames, analysis).
+    let one = base.path().join("one");
+    assert!(cmd(&one)
+        .args(["--threads", "1"])
+        .status()
+        .unwrap()
+        .success());
+    assert_same_outputs(&reference, &one);
+
+    // SIGINT: the step finishes, a checkpoint is written, every file is closed and renamed.
+    let int = base.path().join("sigint");
+    let child = cmd(&int).stderr(Stdio::piped()).spawn().unwrap();
+    wait_for("frames", || rows(&int.join("diagnostics.part.csv")) >= 5);
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("--resume"), "{err}");
+    let files = assert_all_files_open(&int, false);
+    assert!(files > 20, "{files} files");
+    let out = Command::new(bin)
+        .args(["-q", "run", "--resume"])
+        .arg(&int)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_same_outputs(&reference, &int);
+
+    // SIGKILL after a periodic checkpoint and a few more frames: nothing under a final name
+    // is truncated, and the resumed run drops the frames written after the checkpoint.
+    let kill = base.path().join("sigkill");
+    let mut child = cmd(&kill)
+        .args(["--checkpoint-every", "0.1"])
+        .spawn()
+        .unwrap();
+    wait_for("a checkpoint", || kill.join(CHECKPOINT).exists());
+    let at = rows(&kill.join("diagnostics.part.csv"));
+    wait_for("frames after it", || {
+        rows(&kill.join("diagnostics.part.csv")) >= at + 2
+    });
+    child.kill().unwrap();
+    assert!(!child.wait().unwrap().success());
+    assert_all_files_open(&kill, true);
+    let out = Command::new(bin)
+        .args(["-q", "run", "--resume"])
+        .arg(&kill)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_same_outputs(&reference, &kill);
+}
