@@ -2,7 +2,9 @@
 mod integration {
     mod analysis;
     mod analysis_pipeline;
+    mod bad_input;
     mod common;
+    mod fuzz;
     mod neighbours;
     mod operators;
     mod restart;

@@ -456,6 +456,31 @@ pub fn read_vtu(path: &Path, rule: VolumeRule) -> Result<Cloud, ReadError> {
                 ));
             }
             arrays.push((clean(&d.name), nc, v));
+        } else if let Attribute::Field { name, data_array } = a {
+            // vtkio files an array whose length does not fit the points as a field array.
+            let found = data_array
+                .iter()
+                .map(|f| format!("{} values", f.data.len()))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(format_err(
+                path,
+                format!("PointData '{name}'"),
+                format!("{n} values per component (one per point)"),
+                found,
+            ));
+        }
+    }
+    // vtkio drops an array whose length does not fit the points without a word: compare
+    // with the arrays the file declares.
+    for name in declared_point_arrays(path) {
+        if !arrays.iter().any(|(a, _, _)| *a == clean(&name)) {
+            return Err(format_err(
+                path,
+                format!("PointData '{name}'"),
+                format!("{n} values per component (one per point)"),
+                "another number of values",
+            ));
         }
     }
     let vel = arrays
@@ -583,4 +608,28 @@ impl Source {
             }
         }
     }
+}
+
+/// `Name="…"` of every DataArray in the first `<PointData>` block of a VTK XML file (the
+/// header is text in every VTK XML encoding, ascii, base64 or appended).
+#[cfg(feature = "vtk")]
+fn declared_point_arrays(path: &Path) -> Vec<String> {
+    let Ok(bytes) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    let find = |hay: &[u8], needle: &[u8]| hay.windows(needle.len()).position(|w| w == needle);
+    let Some(a) = find(&bytes, b"<PointData") else {
+        return Vec::new();
+    };
+    let end = find(&bytes[a..], b"</PointData>").map_or(bytes.len(), |e| a + e);
+    let block = String::from_utf8_lossy(&bytes[a..end]);
+    block
+        .split("<DataArray")
+        .skip(1)
+        .filter_map(|tag| {
+            let tag = tag.split('>').next()?;
+            let rest = tag.split("Name=\"").nth(1)?;
+            Some(rest.split('"').next()?.to_string())
+        })
+        .collect()
 }

@@ -126,7 +126,7 @@ pub fn load_file(path: &Path) -> Result<AnalysisFile, AnalyzeError> {
     })?;
     toml::from_str(&text).map_err(|e| AnalyzeError::File {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        message: crate::scene::describe(&text, &e),
     })
 }
 
@@ -162,6 +162,12 @@ pub fn analyze_file(
 ) -> Result<Summary, AnalyzeError> {
     let file = load_file(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
+    if input.is_none() && file.input.path.as_os_str().is_empty() {
+        return Err(AnalyzeError::File {
+            path: path.to_path_buf(),
+            message: "input.path: none given: allowed a particle file (.h5, .csv, .vtu) as [input] path = \"…\" or --input FILE".into(),
+        });
+    }
     let input = input.map_or_else(|| base.join(&file.input.path), Path::to_path_buf);
     let out = out.map_or_else(
         || {

@@ -444,7 +444,8 @@ impl AnalysisSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisFile {
-    /// Where the particles are.
+    /// Where the particles are (may be left out when `--input` names the file).
+    #[serde(default)]
     pub input: InputSpec,
     /// Output directory (relative to the analysis file). Default `analysis`.
     pub out: Option<PathBuf>,
@@ -453,10 +454,11 @@ pub struct AnalysisFile {
 }
 
 /// `[input]`
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
     /// Particle file: `particles.h5`, `.csv` or `.vtu` (relative to the analysis file).
+    #[serde(default)]
     pub path: PathBuf,
     /// Particle spacing Σ (m): volume Σ² where the file has no mass/density, and the default
     /// grid spacing. Default: the snapshot's scene.

@@ -2,6 +2,12 @@
 use super::schema::Block;
 use crate::real::{Real, Vec2};
 
+/// Particles [`block_lattice`] makes, as a real number (no overflow for absurd inputs).
+pub fn block_count(block: &Block, spacing: Real) -> Real {
+    let n = |d: usize| ((block.max[d] - block.min[d]) / spacing).round().max(0.0);
+    n(0) * n(1)
+}
+
 /// Lattice points of a block: spacing Σ, offset Σ/2 from the block edges, so that a block
 /// bounded by walls leaves each wall Σ/2 from the first particle row (its mirror image then
 /// sits exactly one Σ away).

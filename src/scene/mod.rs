@@ -3,7 +3,7 @@
 
 pub mod geometry;
 pub mod schema;
-mod validate;
+pub mod validate;
 
 pub use schema::*;
 pub use validate::Problem;
@@ -120,14 +120,17 @@ pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, Sce
         message,
     };
     let scene: Scene = if sets.is_empty() {
-        toml::from_str(text).map_err(|e| parse_err(e.to_string()))?
+        toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?
     } else {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?;
         for s in sets {
             apply_set(&mut table, s)?;
         }
-        Scene::deserialize(toml::Value::Table(table))
-            .map_err(|e| parse_err(format!("after --set overrides: {e}")))?
+        // Through text again, so that an error has a position to name the field by.
+        let merged = toml::to_string(&table).map_err(|e| parse_err(e.to_string()))?;
+        toml::from_str(&merged)
+            .map_err(|e| parse_err(format!("after --set overrides: {}", describe(&merged, &e))))?
     };
     let derived = validate::validate(&scene).map_err(|problems| SceneError::Invalid {
         path: name.to_string(),
@@ -151,6 +154,41 @@ pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, Sce
         "resolved scene"
     );
     Ok(resolved)
+}
+
+/// A TOML error with the dotted field it is about (`fluid.spacing`, `walls[1].points`) in
+/// front, found from the error's position: the table header above it and the key on its line.
+pub(crate) fn describe(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.to_string();
+    let Some(span) = e.span() else { return msg };
+    let line_no = text[..span.start.min(text.len())].matches('\n').count();
+    let mut table = String::new();
+    let mut arrays: std::collections::HashMap<String, usize> = Default::default();
+    for line in text.lines().take(line_no + 1) {
+        let t = line.trim();
+        if let Some(h) = t.strip_prefix("[[").and_then(|r| r.split_once("]]")) {
+            let name = h.0.trim().to_string();
+            let k = arrays
+                .entry(name.clone())
+                .and_modify(|k| *k += 1)
+                .or_insert(0);
+            table = format!("{name}[{k}]");
+        } else if let Some(h) = t.strip_prefix('[').and_then(|r| r.split_once(']')) {
+            table = h.0.trim().to_string();
+        }
+    }
+    let line = text.lines().nth(line_no).unwrap_or("");
+    let key = line
+        .split_once('=')
+        .map(|(k, _)| k.trim().trim_matches('"'))
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    let field = match (table.is_empty(), key) {
+        (_, None) if table.is_empty() => return msg,
+        (_, None) => table,
+        (true, Some(k)) => k.to_string(),
+        (false, Some(k)) => format!("{table}.{k}"),
+    };
+    format!("field {field}: {msg}")
 }
 
 /// Apply one `key.path=value` override. The value is a TOML literal (`0.02`, `true`,

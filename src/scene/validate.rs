@@ -48,6 +48,71 @@ impl Checker {
     }
 }
 
+/// Largest particle count a scene may make (2D: memory grows ~1 kB per particle).
+pub const MAX_PARTICLES: Real = 2e7;
+
+/// Walls must close the fluid below and at the sides: a ray from every particle on a block's
+/// edge, along gravity and both ways across it, has to meet a wall inside the domain, or the
+/// water would run out of the domain (and the guard would stop the run later, less clearly).
+fn open_sides(s: &Scene, c: &mut Checker) {
+    let f = &s.fluid;
+    let ws = WallSet::new(&s.walls);
+    let st = ws.state(0.0);
+    let gn = norm(f.gravity);
+    let down = [f.gravity[0] / gn, f.gravity[1] / gn];
+    let (left, right) = ([down[1], -down[0]], [-down[1], down[0]]);
+    let hits = |p: crate::real::Vec2, d: crate::real::Vec2| {
+        (0..ws.segments.len()).any(|k| {
+            let a = ws.seg_a(k, &st);
+            let e = [
+                ws.segments[k].b[0] - ws.segments[k].a[0],
+                ws.segments[k].b[1] - ws.segments[k].a[1],
+            ];
+            // p + t d = a + u e, t > 0, 0 ≤ u ≤ 1 (Cramer's rule).
+            let det = e[0] * d[1] - e[1] * d[0];
+            if det.abs() < 1e-14 {
+                return false;
+            }
+            let r = [a[0] - p[0], a[1] - p[1]];
+            let t = (e[0] * r[1] - e[1] * r[0]) / det;
+            let u = (d[0] * r[1] - d[1] * r[0]) / det;
+            t > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&u)
+        })
+    };
+    for (k, b) in f.blocks.iter().enumerate() {
+        let pts = geometry::block_lattice(b, f.spacing);
+        let (lo, hi) = pts
+            .iter()
+            .fold(([Real::MAX; 2], [Real::MIN; 2]), |(lo, hi), p| {
+                (
+                    [lo[0].min(p[0]), lo[1].min(p[1])],
+                    [hi[0].max(p[0]), hi[1].max(p[1])],
+                )
+            });
+        let tol = 0.5 * f.spacing;
+        let edge = |p: &crate::real::Vec2| {
+            (p[0] - lo[0]).abs() < tol
+                || (p[0] - hi[0]).abs() < tol
+                || (p[1] - lo[1]).abs() < tol
+                || (p[1] - hi[1]).abs() < tol
+        };
+        for (dir, name) in [
+            (down, "below it (along gravity)"),
+            (left, "on one side"),
+            (right, "on the other side"),
+        ] {
+            if let Some(p) = pts.iter().filter(|p| edge(p)).find(|&&p| !hits(p, dir)) {
+                c.push(
+                    &format!("fluid.blocks[{k}]"),
+                    format!("fluid at ({:.4}, {:.4}) m with no wall {name}", p[0], p[1]),
+                    "walls that close the fluid below and at the sides ([[walls]] polylines, fluid on their left)",
+                );
+                break;
+            }
+        }
+    }
+}
+
 /// Check `scene`; on success return its derived quantities.
 pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
     let mut c = Checker(Vec::new());
@@ -69,19 +134,15 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
             "finite components",
         );
     }
+    // De Padova et al. (2018) §4: "a value η/Σ ≥ 1.2 should be preferred" (their ref. 45);
+    // below it the kernel sums of a lattice lose accuracy fast.
     c.range(
         "physics.hdx",
         s.physics.hdx,
-        1.0,
+        1.2,
         3.0,
-        "1.0 to 3.0 (the paper uses 1.5; below 1.2 is discouraged)",
+        "1.2 to 3.0 (De Padova et al. 2018 §4: h/Σ ≥ 1.2 should be preferred; the paper uses 1.5)",
     );
-    if s.physics.hdx < 1.2 && s.physics.hdx >= 1.0 {
-        tracing::warn!(
-            hdx = s.physics.hdx,
-            "physics.hdx below 1.2: the paper (§4, after Ferrari et al.) recommends h/Σ ≥ 1.2"
-        );
-    }
     if let Some(r) = &s.physics.renormalisation {
         c.range(
             "physics.renormalisation.min_eigenvalue",
@@ -140,7 +201,7 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
     }
     let mut top: Real = Real::MIN;
     let mut bottom: Real = Real::MAX;
-    let mut n_fluid = 0;
+    let mut n_count: Real = 0.0;
     for (k, b) in f.blocks.iter().enumerate() {
         let field = format!("fluid.blocks[{k}]");
         if !(b.min[0] < b.max[0] && b.min[1] < b.max[1]) {
@@ -162,9 +223,18 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
         top = top.max(b.max[1]);
         bottom = bottom.min(b.min[1]);
         if f.spacing > 0.0 {
-            n_fluid += geometry::block_lattice(b, f.spacing).len();
+            n_count += geometry::block_count(b, f.spacing);
         }
     }
+    // Counted before any lattice is built: a typo in the spacing must not exhaust memory.
+    if n_count > MAX_PARTICLES {
+        c.push(
+            "fluid.spacing",
+            format!("{} ({n_count:.3e} particles)", f.spacing),
+            &format!("a spacing that gives ≤ {MAX_PARTICLES:.0e} particles (the paper's finest run has 24,000)"),
+        );
+    }
+    let n_fluid = if c.0.is_empty() { n_count as usize } else { 0 };
     let mut walls_ok = true;
     for (w, wall) in s.walls.iter().enumerate() {
         let field = format!("walls[{w}].points");
@@ -262,6 +332,9 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
                 );
             }
         }
+    }
+    if walls_ok && f.spacing > 0.0 && c.0.is_empty() && norm(f.gravity) > 0.0 {
+        open_sides(s, &mut c);
     }
     let g = norm(f.gravity);
     let height = if top > bottom { top - bottom } else { 0.0 };

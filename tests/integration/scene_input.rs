@@ -47,7 +47,7 @@ fn test_all_range_problems_are_reported_together() {
     }
     let msg = e.to_string();
     assert!(
-        msg.contains("physics.hdx = 0.5: allowed 1.0 to 3.0"),
+        msg.contains("physics.hdx = 0.5: allowed 1.2 to 3.0"),
         "{msg}"
     );
 }
