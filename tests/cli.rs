@@ -93,6 +93,41 @@ fn test_version_names_the_git_revision() {
     let out = sphflume().arg("--version").output().unwrap();
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(s.starts_with("sphflume 0.1.0 ("), "{s}");
+    // The revision is the checkout's own (10 hex digits, "-dirty" when modified).
+    let rev = s
+        .trim()
+        .trim_start_matches("sphflume 0.1.0 (")
+        .trim_end_matches(')');
+    let hex = rev.trim_end_matches("-dirty");
+    assert!(
+        rev == "unknown" || (hex.len() == 10 && hex.chars().all(|c| c.is_ascii_hexdigit())),
+        "{s}"
+    );
+}
+
+#[test]
+fn test_check_prints_the_resolved_scene_and_runs_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sphflume()
+        .current_dir(dir.path())
+        .arg("check")
+        .arg(std::fs::canonicalize("pipelines/dam_break.toml").unwrap())
+        .args(["--set", "fluid.spacing=0.1"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let resolved: toml::Table = toml::from_str(&String::from_utf8_lossy(&out.stdout)).unwrap();
+    let d = &resolved["derived"];
+    // a = 1 m, 2a high at Σ = 0.1 m: 10 × 20 particles; h = 1.5 Σ; m = ρ0 Σ².
+    assert_eq!(d["n_fluid"].as_integer(), Some(200));
+    assert!((d["h"].as_float().unwrap() - 0.15).abs() < 1e-12);
+    assert!((d["particle_mass"].as_float().unwrap() - 10.0).abs() < 1e-9);
+    assert_eq!(resolved["scene"]["fluid"]["spacing"].as_float(), Some(0.1));
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "check wrote files"
+    );
 }
 
 /// `interpolate`, `compare` and `analyze` from the command line: outputs written, bad input

@@ -177,7 +177,7 @@ pub fn vorticity_map(
     let aspect = ((g.z(g.nz - 1) - g.z(0)) / (g.x(g.nx - 1) - g.x(0))).clamp(0.15, 1.5);
     let w_px = 1200u32;
     let h_px = ((w_px - 180) as Real * aspect) as u32 + 110;
-    let png = stem.with_extension("png");
+    let [png, svg] = tmp_names(stem);
     draw_map(
         BitMapBackend::new(&png, (w_px, h_px)).into_drawing_area(),
         g,
@@ -186,7 +186,6 @@ pub fn vorticity_map(
         w,
         title,
     )?;
-    let svg = stem.with_extension("svg");
     draw_map(
         SVGBackend::new(&svg, (w_px, h_px)).into_drawing_area(),
         g,
@@ -194,7 +193,22 @@ pub fn vorticity_map(
         u,
         w,
         title,
-    )
+    )?;
+    rename_into_place(stem)
+}
+
+/// Temporary names of `stem.png` and `stem.svg` (the extension still tells plotters the
+/// format); [`rename_into_place`] gives them their final names once drawn.
+fn tmp_names(stem: &Path) -> [std::path::PathBuf; 2] {
+    ["png", "svg"].map(|e| crate::snapshot::part_path(&stem.with_extension(e)))
+}
+
+fn rename_into_place(stem: &Path) -> DrawResult {
+    for (tmp, e) in tmp_names(stem).iter().zip(["png", "svg"]) {
+        let to = stem.with_extension(e);
+        std::fs::rename(tmp, &to).map_err(|err| format!("{}: {err}", to.display()))?;
+    }
+    Ok(())
 }
 
 fn draw_curves<DB: DrawingBackend>(
@@ -273,16 +287,16 @@ pub fn surface_curves(stem: &Path, curves: &[(String, &SurfaceLine)], title: &st
     if !font_ready() || curves.is_empty() {
         return Ok(());
     }
-    let png = stem.with_extension("png");
+    let [png, svg] = tmp_names(stem);
     draw_curves(
         BitMapBackend::new(&png, (1000, 800)).into_drawing_area(),
         curves,
         title,
     )?;
-    let svg = stem.with_extension("svg");
     draw_curves(
         SVGBackend::new(&svg, (1000, 800)).into_drawing_area(),
         curves,
         title,
-    )
+    )?;
+    rename_into_place(stem)
 }

@@ -15,7 +15,7 @@ pub const ANALYSIS: &str = r#"
 [analysis]
 interval = 0.02
 method = "first-order"
-figures = false
+figures = true
 [analysis.average]
 period = 0.1
 start = 0.05
@@ -298,6 +298,21 @@ fn assert_all_files_open(dir: &Path, allow_part: bool) -> usize {
                 let s = std::fs::read_to_string(&p).unwrap();
                 assert!(s.trim_end().ends_with("</VTKFile>"), "{name} truncated");
             }
+            Some("png") => {
+                let b = std::fs::read(&p).unwrap();
+                assert!(
+                    b.starts_with(b"\x89PNG") && b.ends_with(b"IEND\xaeB`\x82"),
+                    "{name} cut"
+                );
+            }
+            Some("svg") => {
+                let s = std::fs::read_to_string(&p).unwrap();
+                assert!(s.trim_end().ends_with("</svg>"), "{name} cut");
+            }
+            Some("json") => {
+                serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&p).unwrap())
+                    .unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
             Some("toml") => {
                 toml::from_str::<toml::Table>(&std::fs::read_to_string(&p).unwrap())
                     .unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -395,6 +410,34 @@ fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_same_outputs(&reference, &int);
+
+    // SIGTERM (what a batch scheduler sends) behaves as SIGINT.
+    let term = base.path().join("sigterm");
+    let child = cmd(&term).stderr(Stdio::piped()).spawn().unwrap();
+    wait_for("frames", || rows(&term.join("diagnostics.part.csv")) >= 8);
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_all_files_open(&term, false);
+    let out = Command::new(bin)
+        .args(["-q", "run", "--resume"])
+        .arg(&term)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_same_outputs(&reference, &term);
 
     // SIGKILL after a periodic checkpoint and a few more frames: nothing under a final name
     // is truncated, and the resumed run drops the frames written after the checkpoint.
