@@ -132,7 +132,11 @@ impl Cloud {
             vel: (0..n).map(|i| [f.u[i], f.w[i]]).collect(),
             vol: (0..n).map(|i| f.mass[i] / f.rho[i]).collect(),
             h: None,
-            scalars: vec![("p".into(), f.p.clone()), ("rho".into(), f.rho.clone())],
+            scalars: [("p", &f.p), ("rho", &f.rho), ("k", &f.k), ("eps", &f.eps)]
+                .into_iter()
+                .filter(|(_, v)| !v.is_empty())
+                .map(|(n, v)| (n.to_string(), v.clone()))
+                .collect(),
         }
     }
 
@@ -393,7 +397,17 @@ pub fn read_csv(path: &Path, map: &ColumnMap, rule: VolumeRule) -> Result<Cloud,
 #[cfg(feature = "vtk")]
 pub fn read_vtu(path: &Path, rule: VolumeRule) -> Result<Cloud, ReadError> {
     use vtkio::model::{Attribute, DataSet, Piece};
-    let vtk = vtkio::Vtk::import(path)
+    // vtkio 0.7.0-rc2 panics on some damaged base64 data (found by tests/integration/fuzz.rs):
+    // a panic in the parser is a damaged file, not a crash.
+    let vtk = std::panic::catch_unwind(|| vtkio::Vtk::import(path))
+        .map_err(|_| {
+            format_err(
+                path,
+                "file",
+                "a VTK XML .vtu file",
+                "data the VTK parser cannot decode (damaged binary block)",
+            )
+        })?
         .map_err(|e| format_err(path, "file", "a VTK XML .vtu file", e.to_string()))?;
     let piece = match vtk.data {
         DataSet::UnstructuredGrid { pieces, .. } => pieces

@@ -16,6 +16,21 @@ fn config(cases: u32) -> Config {
     }
 }
 
+/// A runner with a fixed seed, so that CI explores the same inputs every time and a failure
+/// reproduces; `SPHFLUME_FUZZ_RANDOM=1` draws a fresh seed (for longer local fuzzing).
+fn fuzz_runner(cases: u32) -> TestRunner {
+    if std::env::var_os("SPHFLUME_FUZZ_RANDOM").is_some() {
+        TestRunner::new(config(cases))
+    } else {
+        TestRunner::new_with_rng(
+            config(cases),
+            proptest::test_runner::TestRng::deterministic_rng(
+                proptest::test_runner::RngAlgorithm::ChaCha,
+            ),
+        )
+    }
+}
+
 fn consistent(c: &Cloud) -> bool {
     let n = c.pos.len();
     n > 0
@@ -66,7 +81,7 @@ fn test_csv_reader_never_panics() {
     let rule = VolumeRule { spacing: None };
     let map = ColumnMap::default();
     // Arbitrary bytes.
-    let mut runner = TestRunner::new(config(4000));
+    let mut runner = fuzz_runner(4000);
     runner
         .run(&proptest::collection::vec(any::<u8>(), 0..400), |bytes| {
             if let Ok(c) = write_and(&path, &bytes, |p| cloud::read_csv(p, &map, rule)) {
@@ -88,7 +103,7 @@ fn test_csv_reader_never_panics() {
         0.0..1.0f64,
         prop::bool::ANY,
     );
-    let mut runner = TestRunner::new(config(6000));
+    let mut runner = fuzz_runner(6000);
     let ok = std::cell::Cell::new(0);
     runner
         .run(&strategy, |(head, rows, semi, cut, spacing)| {
@@ -151,6 +166,8 @@ fn vtu_templates(dir: &Path) -> Vec<Vec<u8>> {
         p: vec![0.0; 4],
         mass: vec![1.0; 4],
         id: vec![0, 1, 2, 3],
+        k: Vec::new(),
+        eps: Vec::new(),
     };
     let mut s = sphflume::output::VtuSeries::create(dir, "").unwrap();
     s.write(&frame).unwrap();
@@ -171,7 +188,7 @@ fn test_vtu_reader_never_panics() {
     // Mutations of a valid file: flipped bytes, deleted and inserted runs, truncation.
     let op = (0..4u8, 0.0..1.0f64, any::<u8>(), 1..40usize);
     let strategy = (0..templates.len(), proptest::collection::vec(op, 1..6));
-    let mut runner = TestRunner::new(config(5000));
+    let mut runner = fuzz_runner(5000);
     let ok = std::cell::Cell::new(0);
     runner
         .run(&strategy, |(t, ops)| {
@@ -286,7 +303,7 @@ const KEYS: &[&str] = &[
 fn test_scene_validation_never_panics() {
     let strategy =
         proptest::collection::vec((proptest::sample::select(KEYS.to_vec()), value()), 1..5);
-    let mut runner = TestRunner::new(config(3000));
+    let mut runner = fuzz_runner(3000);
     let (accepted, stepped) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
     runner
         .run(&strategy, |sets| {
@@ -311,7 +328,7 @@ fn test_scene_validation_never_panics() {
         })
         .unwrap();
     // Arbitrary text as a scene file.
-    let mut runner = TestRunner::new(config(2000));
+    let mut runner = fuzz_runner(2000);
     runner
         .run(&"\\PC{0,300}", |text| {
             let _ = sphflume::scene::from_str("fuzz.toml", &text, &[]);
