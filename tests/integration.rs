@@ -11,5 +11,6 @@ mod integration {
     mod scene_input;
     mod snapshots;
     mod solver;
+    mod turbulence;
     mod verification_quick;
 }

@@ -65,15 +65,23 @@ impl VtuSeries {
                     super::grid_vtk::scalar("rho", &f.rho),
                     super::grid_vtk::scalar("p", &f.p),
                     super::grid_vtk::scalar("mass", &f.mass),
-                    Attribute::DataArray(DataArray {
-                        name: "id".into(),
-                        elem: ElementType::Scalars {
-                            num_comp: 1,
-                            lookup_table: None,
-                        },
-                        data: IOBuffer::U32(f.id.clone()),
-                    }),
-                ],
+                ]
+                .into_iter()
+                .chain(
+                    [("k", &f.k), ("eps", &f.eps)]
+                        .into_iter()
+                        .filter(|(_, v)| !v.is_empty())
+                        .map(|(n, v)| super::grid_vtk::scalar(n, v)),
+                )
+                .chain([Attribute::DataArray(DataArray {
+                    name: "id".into(),
+                    elem: ElementType::Scalars {
+                        num_comp: 1,
+                        lookup_table: None,
+                    },
+                    data: IOBuffer::U32(f.id.clone()),
+                })])
+                .collect(),
                 cell: vec![],
             },
         };

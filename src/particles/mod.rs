@@ -16,6 +16,17 @@ pub struct FluidParticles {
     pub mass: Vec<Real>,
     /// Stable identifier (survives reordering).
     pub id: Vec<u32>,
+    /// k and ε, only when the scene switches turbulence on.
+    pub turb: Option<TurbulenceFields>,
+}
+
+/// The k-ε block of the fluid arrays.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TurbulenceFields {
+    /// Turbulent kinetic energy k (m²/s²).
+    pub k: Vec<Real>,
+    /// Dissipation rate ε (m²/s³).
+    pub eps: Vec<Real>,
 }
 
 impl FluidParticles {
@@ -40,5 +51,9 @@ impl FluidParticles {
         permute(&mut self.p, order);
         permute(&mut self.mass, order);
         permute(&mut self.id, order);
+        if let Some(t) = &mut self.turb {
+            permute(&mut t.k, order);
+            permute(&mut t.eps, order);
+        }
     }
 }

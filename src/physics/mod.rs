@@ -5,6 +5,7 @@
 
 pub mod eos;
 pub mod smoothing;
+pub mod turbulence;
 pub mod viscosity;
 
 use crate::kernel::{AnyKernel, Kernel};
@@ -32,6 +33,8 @@ pub struct PhysicsSet {
     pub viscosity: ViscosityModel,
     /// Pressure smoothing of p − p_h: (every N steps, reference level).
     pub smoothing: Option<smoothing::PressureSmoothing>,
+    /// k-ε turbulence; `None`: off (no k, ε, ν_T arrays, no turbulence pass).
+    pub turbulence: Option<turbulence::KEpsilon>,
 }
 
 impl PhysicsSet {
@@ -69,6 +72,11 @@ impl PhysicsSet {
                     reference_level: r.derived.reference_level,
                 }
             }),
+            turbulence: s
+                .physics
+                .turbulence
+                .as_ref()
+                .map(|t| turbulence::KEpsilon::new(t, s.fluid.kinematic_viscosity, h)),
         }
     }
 

@@ -20,6 +20,10 @@ pub struct Pair {
     pub rho_j: Real,
     /// m_j
     pub m_j: Real,
+    /// Eddy viscosity ν_T at i (0 without turbulence).
+    pub nut_i: Real,
+    /// Eddy viscosity ν_T at j.
+    pub nut_j: Real,
 }
 
 /// A viscous term evaluated pair by pair inside the force pass.
@@ -65,6 +69,35 @@ impl ViscousTerm for Laminar {
         let f = p.m_j * self.nu * (p.rho_i + p.rho_j) / (p.rho_i * p.rho_j)
             * dot(p.x_ij, p.grad_hat)
             / (p.r2 + self.eta2);
+        scale(p.v_ij, f)
+    }
+}
+
+/// Molecular plus eddy viscosity in the Morris form: μ = ρ(ν + ν_T) per particle,
+/// Σ_j m_j (μ_i + μ_j)/(ρ_i ρ_j) · x_ij·∇̂W_ij/(r² + 0.01h²) · v_ij (the paper's stress term
+/// of Eq. 1 with T = μ_T S, in the form Violeau & Issa (2007) use for eddy viscosity).
+#[derive(Debug, Clone, Copy)]
+pub struct Eddy {
+    /// Molecular kinematic viscosity ν (m²/s).
+    pub nu: Real,
+    eta2: Real,
+}
+
+impl Eddy {
+    /// ν and h.
+    pub fn new(nu: Real, h: Real) -> Self {
+        Self {
+            nu,
+            eta2: 0.01 * h * h,
+        }
+    }
+}
+
+impl ViscousTerm for Eddy {
+    #[inline(always)]
+    fn pair(&self, p: &Pair) -> Vec2 {
+        let mu = p.rho_i * (self.nu + p.nut_i) + p.rho_j * (self.nu + p.nut_j);
+        let f = p.m_j * mu / (p.rho_i * p.rho_j) * dot(p.x_ij, p.grad_hat) / (p.r2 + self.eta2);
         scale(p.v_ij, f)
     }
 }

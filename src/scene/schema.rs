@@ -196,6 +196,9 @@ pub struct Physics {
     /// Viscous term. Absent: inviscid.
     #[serde(default)]
     pub viscosity: Option<Viscosity>,
+    /// k-ε turbulence (Eq. 2). Absent: off, and no k, ε or ν_T is allocated.
+    #[serde(default)]
+    pub turbulence: Option<Turbulence>,
 }
 
 impl Default for Physics {
@@ -207,8 +210,97 @@ impl Default for Physics {
             xsph: None,
             pressure_smoothing: None,
             viscosity: None,
+            turbulence: None,
         }
     }
+}
+
+/// `physics.turbulence`: the standard k-ε model (Launder & Spalding 1974) in the SPH form of
+/// the paper's Eq. 2; see `docs/notes.md` for the discretisation, floors and walls.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Turbulence {
+    /// The model: "k-epsilon" (the only one).
+    pub model: TurbulenceModel,
+    /// Initial k (m²/s²) of every particle. Default 1e-6.
+    #[serde(default = "default_k0")]
+    pub k0: Real,
+    /// Initial ε (m²/s³). Default 1e-6 (with k0: ν_T = 9e-8 m²/s, below molecular ν).
+    #[serde(default = "default_eps0")]
+    pub eps0: Real,
+    /// Floor of k (m²/s²). Default 1e-10.
+    #[serde(default = "default_k_min")]
+    pub k_min: Real,
+    /// Floor of ε (m²/s³). Default 1e-10.
+    #[serde(default = "default_eps_min")]
+    pub eps_min: Real,
+    /// Production from the strain rate, P = 2 ν_T S:S ("strain", the standard model and the
+    /// paper's) or from the rotation rate, P = ν_T ω² ("vorticity", after Mayer & Madsen
+    /// 2000: no production in irrotational, near-potential waves before breaking).
+    #[serde(default)]
+    pub production: Production,
+    /// C_μ. Default 0.09.
+    #[serde(default = "default_c_mu")]
+    pub c_mu: Real,
+    /// σ_k. Default 1.0.
+    #[serde(default = "default_sigma_k")]
+    pub sigma_k: Real,
+    /// σ_ε. Default 1.3.
+    #[serde(default = "default_sigma_eps")]
+    pub sigma_eps: Real,
+    /// C_ε1. Default 1.44.
+    #[serde(default = "default_c_eps1")]
+    pub c_eps1: Real,
+    /// C_ε2. Default 1.92.
+    #[serde(default = "default_c_eps2")]
+    pub c_eps2: Real,
+}
+
+/// `physics.turbulence.model`
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TurbulenceModel {
+    /// Standard k-ε.
+    KEpsilon,
+}
+
+/// `physics.turbulence.production`
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Production {
+    /// P = 2 ν_T S:S.
+    #[default]
+    Strain,
+    /// P = ν_T ω² (limiter against over-production under potential waves).
+    Vorticity,
+}
+
+fn default_k0() -> Real {
+    1e-6
+}
+fn default_eps0() -> Real {
+    1e-6
+}
+fn default_k_min() -> Real {
+    1e-10
+}
+fn default_eps_min() -> Real {
+    1e-10
+}
+fn default_c_mu() -> Real {
+    0.09
+}
+fn default_sigma_k() -> Real {
+    1.0
+}
+fn default_sigma_eps() -> Real {
+    1.3
+}
+fn default_c_eps1() -> Real {
+    1.44
+}
+fn default_c_eps2() -> Real {
+    1.92
 }
 
 /// `physics.renormalisation`

@@ -173,6 +173,36 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
         Some(Viscosity::Laminar) => c.positive("fluid.kinematic_viscosity", f.kinematic_viscosity),
         None => {}
     }
+    if let Some(tb) = &s.physics.turbulence {
+        let m = "physics.turbulence";
+        for (name, v) in [
+            ("k0", tb.k0),
+            ("eps0", tb.eps0),
+            ("k_min", tb.k_min),
+            ("eps_min", tb.eps_min),
+            ("c_mu", tb.c_mu),
+            ("sigma_k", tb.sigma_k),
+            ("sigma_eps", tb.sigma_eps),
+            ("c_eps1", tb.c_eps1),
+        ] {
+            c.positive(&format!("{m}.{name}"), v);
+        }
+        // n = 1/(C_ε2 − 1) is the decay exponent of homogeneous turbulence: C_ε2 ≤ 1 has none.
+        c.range(
+            &format!("{m}.c_eps2"),
+            tb.c_eps2,
+            1.0 + 1e-6,
+            10.0,
+            "(1, 10]",
+        );
+        if matches!(s.physics.viscosity, Some(Viscosity::Artificial { .. })) {
+            c.push(
+                "physics.viscosity.model",
+                "artificial",
+                "laminar or absent with physics.turbulence (the eddy viscosity enters the laminar Morris term)",
+            );
+        }
+    }
     let t = &s.time;
     c.positive("time.end", t.end);
     c.range("time.cfl", t.cfl, 1e-6, 1.5, "(0, 1.5]");

@@ -133,6 +133,14 @@ impl Hdf5Writer {
             .with_data(f.id.as_slice())
             .create("id")
             .map_err(h5err(tmp, &format!("{name}/id")))?;
+        for (n, v) in [("k", &f.k), ("eps", &f.eps)] {
+            if !v.is_empty() {
+                g.new_dataset_builder()
+                    .with_data(v.as_slice())
+                    .create(n)
+                    .map_err(h5err(tmp, &format!("{name}/{n}")))?;
+            }
+        }
         file.flush().map_err(h5err(tmp, "flush"))?;
         self.frames += 1;
         Ok(())
@@ -254,6 +262,17 @@ impl Hdf5Reader {
             p: rd("p")?,
             mass: rd("mass")?,
             id: Vec::new(),
+            // Present only in runs with turbulence.
+            k: if g.link_exists("k") {
+                rd("k")?
+            } else {
+                Vec::new()
+            },
+            eps: if g.link_exists("eps") {
+                rd("eps")?
+            } else {
+                Vec::new()
+            },
         };
         f.id = g
             .dataset("id")
@@ -268,6 +287,8 @@ impl Hdf5Reader {
             ("p", f.p.len()),
             ("mass", f.mass.len()),
             ("id", f.id.len()),
+            ("k", if f.k.is_empty() { n } else { f.k.len() }),
+            ("eps", if f.eps.is_empty() { n } else { f.eps.len() }),
         ] {
             if len != n {
                 return Err(SnapshotError::Format {

@@ -70,6 +70,10 @@ pub struct Frame {
     pub mass: Vec<Real>,
     /// Particle ids.
     pub id: Vec<u32>,
+    /// Turbulent kinetic energy k (m²/s²); empty without turbulence.
+    pub k: Vec<Real>,
+    /// Dissipation rate ε (m²/s³); empty without turbulence.
+    pub eps: Vec<Real>,
 }
 
 impl Frame {
@@ -87,6 +91,8 @@ impl Frame {
             p: f.p.clone(),
             mass: f.mass.clone(),
             id: f.id.clone(),
+            k: f.turb.as_ref().map_or_else(Vec::new, |t| t.k.clone()),
+            eps: f.turb.as_ref().map_or_else(Vec::new, |t| t.eps.clone()),
         }
     }
 }

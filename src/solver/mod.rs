@@ -14,7 +14,7 @@ use crate::boundary::{Ghosts, WallSet, WallState};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, NeighbourList};
 use crate::particles::FluidParticles;
-use crate::physics::viscosity::{Inviscid, ViscosityModel};
+use crate::physics::viscosity::{Eddy, Inviscid, ViscosityModel};
 use crate::physics::PhysicsSet;
 use crate::real::{add, dot, norm, scale, Real, Vec2};
 use crate::scene::{geometry, Integrator, Resolved};
@@ -135,6 +135,13 @@ impl Simulation {
                 fluid.mass.push(rho * area);
             }
         }
+        if let Some(m) = &set.turbulence {
+            let n = fluid.len();
+            fluid.turb = Some(crate::particles::TurbulenceFields {
+                k: vec![m.k0; n],
+                eps: vec![m.eps0; n],
+            });
+        }
         Self {
             walls: WallSet::new(&s.walls),
             resolved: resolved.clone(),
@@ -161,7 +168,16 @@ impl Simulation {
         let h = self.set.h;
         let vmax = self.max_speed();
         let mut dt = tm.cfl * h / (self.set.eos.c + vmax);
-        let nu = self.set.viscosity.nu();
+        let mut nu = self.set.viscosity.nu();
+        if let (Some(m), Some(t)) = (&self.set.turbulence, &self.fluid.turb) {
+            // The eddy viscosity limits Δt like a molecular one (Morris et al. 1997).
+            let nut_max =
+                t.k.par_iter()
+                    .zip(t.eps.par_iter())
+                    .map(|(&k, &e)| m.nu_t(k, e))
+                    .reduce(|| 0.0, Real::max);
+            nu = m.nu + nut_max;
+        }
         if nu > 0.0 {
             dt = dt.min(tm.viscous_coefficient * h * h / nu);
         }
@@ -194,6 +210,9 @@ impl Simulation {
                 self.set.gravity,
             );
             self.ws.assemble(&self.fluid, &self.ghosts);
+            if let Some(m) = &self.set.turbulence {
+                self.ws.assemble_turbulence(&self.fluid, &self.ghosts, m);
+            }
         });
         c.timed(1, || self.cells.build(&self.ws.pos, radius));
         c.timed(2, || {
@@ -248,11 +267,30 @@ impl Simulation {
         let (nbrs, ws, g) = (&self.nbrs, &mut self.ws, self.set.gravity);
         let renorm = self.set.renorm_min_eig.is_some();
         let visc = self.set.viscosity;
-        self.counters.timed(4, || match (visc, renorm) {
-            (ViscosityModel::None, _) => passes::force_pass::<_, false>(nbrs, ws, &Inviscid, g),
-            (ViscosityModel::Laminar(v), true) => passes::force_pass::<_, true>(nbrs, ws, &v, g),
-            (ViscosityModel::Laminar(v), false) => passes::force_pass::<_, false>(nbrs, ws, &v, g),
-            (ViscosityModel::Artificial(v), _) => passes::force_pass::<_, false>(nbrs, ws, &v, g),
+        let turb = self.set.turbulence;
+        self.counters.timed(4, || match (turb, visc, renorm) {
+            (Some(m), _, true) => {
+                let e = Eddy::new(m.nu, self.set.h);
+                passes::force_pass::<_, true, true>(nbrs, ws, &e, g);
+                passes::turbulence_pass(nbrs, ws, &m);
+            }
+            (Some(m), _, false) => {
+                let e = Eddy::new(m.nu, self.set.h);
+                passes::force_pass::<_, false, true>(nbrs, ws, &e, g);
+                passes::turbulence_pass(nbrs, ws, &m);
+            }
+            (None, ViscosityModel::None, _) => {
+                passes::force_pass::<_, false, false>(nbrs, ws, &Inviscid, g)
+            }
+            (None, ViscosityModel::Laminar(v), true) => {
+                passes::force_pass::<_, true, false>(nbrs, ws, &v, g)
+            }
+            (None, ViscosityModel::Laminar(v), false) => {
+                passes::force_pass::<_, false, false>(nbrs, ws, &v, g)
+            }
+            (None, ViscosityModel::Artificial(v), _) => {
+                passes::force_pass::<_, false, false>(nbrs, ws, &v, g)
+            }
         });
         self.acc_max = self
             .ws
@@ -353,6 +391,7 @@ impl Simulation {
         self.rates_valid = true;
         let st1 = self.walls.state(t0 + dt);
         self.drift(0.5 * dt, &st1);
+        self.advance_turbulence(dt);
         self.t = t0 + dt;
         self.dt = dt;
         self.step += 1;
@@ -361,6 +400,22 @@ impl Simulation {
         let r = self.check();
         self.counters.time[7] += t0.elapsed();
         r
+    }
+
+    /// k and ε over the step with the midpoint rates of the force pass.
+    fn advance_turbulence(&mut self, dt: Real) {
+        let (Some(m), Some(t)) = (&self.set.turbulence, &mut self.fluid.turb) else {
+            return;
+        };
+        let ws = &self.ws;
+        self.counters.timed(6, || {
+            (&mut t.k[..], &mut t.eps[..])
+                .into_par_iter()
+                .zip((&ws.prod[..], &ws.diff_k[..], &ws.diff_eps[..]).into_par_iter())
+                .for_each(|((k, e), (&p, &dk, &de))| {
+                    [*k, *e] = m.advance(*k, *e, p, dk, de, dt);
+                });
+        });
     }
 
     /// Evaluate Dρ/Dt, the XSPH velocity, the correction matrices and the accelerations at the
@@ -433,7 +488,9 @@ impl Simulation {
                 || x[1] < dom.min[1]
                 || x[1] > dom.max[1]
         });
-        let Some(i) = bad else { return Ok(()) };
+        let Some(i) = bad else {
+            return self.check_turbulence();
+        };
         let (x, v, r) = (f.pos[i], f.vel[i], f.rho[i]);
         let (field, value, allowed) = if !(x[0].is_finite() && x[1].is_finite()) {
             (
@@ -487,6 +544,33 @@ impl Simulation {
             field,
             value,
             allowed,
+        })
+    }
+
+    /// k and ε finite (they are floored, so never negative).
+    fn check_turbulence(&self) -> Result<(), SolverError> {
+        let Some(t) = &self.fluid.turb else {
+            return Ok(());
+        };
+        let bad = (0..t.k.len())
+            .into_par_iter()
+            .find_first(|&i| !(t.k[i].is_finite() && t.eps[i].is_finite()));
+        let Some(i) = bad else { return Ok(()) };
+        let (field, value) = if t.k[i].is_finite() {
+            ("turbulence dissipation eps", t.eps[i])
+        } else {
+            ("turbulent kinetic energy k", t.k[i])
+        };
+        let x = self.fluid.pos[i];
+        Err(SolverError::Unphysical {
+            step: self.step,
+            t: self.t,
+            id: self.fluid.id[i],
+            x: x[0],
+            z: x[1],
+            field,
+            value,
+            allowed: "finite".into(),
         })
     }
 

@@ -6,6 +6,7 @@ use crate::kernel::Kernel;
 use crate::neighbours::{NeighbourList, CHUNK};
 use crate::particles::FluidParticles;
 use crate::physics::smoothing::PressureSmoothing;
+use crate::physics::turbulence::KEpsilon;
 use crate::physics::viscosity::{Pair, ViscousTerm};
 use crate::real::{
     add, dot, inverse, mat_vec, min_sym_eigenvalue, scale, sub, Mat2, Real, Vec2, IDENTITY,
@@ -41,6 +42,18 @@ pub struct Workspace {
     pub vx: Vec<Vec2>,
     /// Particles that fell back to the plain gradient in the last correction pass.
     pub n_uncorrected: usize,
+    /// k, ε and ν_T of fluid and ghosts (empty without turbulence).
+    pub k: Vec<Real>,
+    /// See `k`.
+    pub eps: Vec<Real>,
+    /// See `k`.
+    pub nut: Vec<Real>,
+    /// Production P_k per fluid particle (m²/s³).
+    pub prod: Vec<Real>,
+    /// Diffusion rate of k per fluid particle.
+    pub diff_k: Vec<Real>,
+    /// Diffusion rate of ε per fluid particle.
+    pub diff_eps: Vec<Real>,
 }
 
 impl Workspace {
@@ -64,6 +77,22 @@ impl Workspace {
         self.drho.resize(n, 0.0);
         self.acc.resize(n, [0.0; 2]);
         self.vx.resize(n, [0.0; 2]);
+    }
+
+    /// k, ε (ghosts mirror their source: zero normal gradient at walls) and ν_T.
+    pub fn assemble_turbulence(&mut self, fluid: &FluidParticles, ghosts: &Ghosts, m: &KEpsilon) {
+        let Some(t) = &fluid.turb else { return };
+        self.k.clear();
+        self.k.extend_from_slice(&t.k);
+        self.k
+            .extend(ghosts.source.iter().map(|&s| t.k[s as usize]));
+        self.eps.clear();
+        self.eps.extend_from_slice(&t.eps);
+        self.eps
+            .extend(ghosts.source.iter().map(|&s| t.eps[s as usize]));
+        self.nut.clear();
+        self.nut
+            .extend(self.k.iter().zip(&self.eps).map(|(&k, &e)| m.nu_t(k, e)));
     }
 
     /// Refresh velocities only (after the kick; positions, ρ, p unchanged).
@@ -199,7 +228,7 @@ pub fn kinematics_pass<
 
 /// Momentum: Monaghan's symmetric pressure term with the plain gradient (momentum
 /// conserving), the viscous term `visc`, and gravity.
-pub fn force_pass<V: ViscousTerm, const RENORM: bool>(
+pub fn force_pass<V: ViscousTerm, const RENORM: bool, const TURB: bool>(
     nbrs: &NeighbourList,
     ws: &mut Workspace,
     visc: &V,
@@ -213,8 +242,10 @@ pub fn force_pass<V: ViscousTerm, const RENORM: bool>(
         mass,
         corr,
         acc,
+        nut,
         ..
     } = ws;
+    let nut = &nut[..];
     let (pos, vel, rho, p, mass, corr) = (
         &pos[..],
         &vel_visc[..],
@@ -249,10 +280,73 @@ pub fn force_pass<V: ViscousTerm, const RENORM: bool>(
                         rho_i,
                         rho_j,
                         m_j: mj,
+                        nut_i: if TURB { nut[i] } else { 0.0 },
+                        nut_j: if TURB { nut[j] } else { 0.0 },
                     });
                     ai = add(ai, dv);
                 }
                 *acc_a = add(ai, gravity);
+            }
+        });
+}
+
+/// k-ε rates at the current state: velocity gradient (renormalised), production and the
+/// diffusion of k and ε (see [`crate::physics::turbulence`]).
+pub fn turbulence_pass(nbrs: &NeighbourList, ws: &mut Workspace, m: &KEpsilon) {
+    let n = ws.n_fluid;
+    ws.prod.resize(n, 0.0);
+    ws.diff_k.resize(n, 0.0);
+    ws.diff_eps.resize(n, 0.0);
+    let Workspace {
+        pos,
+        vel_visc,
+        vol,
+        corr,
+        k,
+        eps,
+        nut,
+        prod,
+        diff_k,
+        diff_eps,
+        ..
+    } = ws;
+    let (pos, vel, vol, corr, k, eps, nut) = (
+        &pos[..],
+        &vel_visc[..],
+        &vol[..],
+        &corr[..],
+        &k[..],
+        &eps[..],
+        &nut[..],
+    );
+    prod.par_chunks_mut(CHUNK)
+        .zip(diff_k.par_chunks_mut(CHUNK))
+        .zip(diff_eps.par_chunks_mut(CHUNK))
+        .zip(nbrs.chunks.par_iter())
+        .for_each(|(((prod, dk), de), ch)| {
+            for a in 0..ch.len() {
+                let i = ch.start + a;
+                let (xi, vi, l) = (pos[i], vel[i], &corr[i]);
+                let mut grad = [[0.0; 2]; 2];
+                let (mut sk, mut se) = (0.0, 0.0);
+                for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
+                    let j = ch.j[q] as usize;
+                    let x_ij = sub(xi, pos[j]);
+                    let g = mat_vec(l, scale(x_ij, ch.dwr[q]));
+                    let vj = vol[j];
+                    let dv = sub(vel[j], vi);
+                    grad[0][0] += vj * dv[0] * g[0];
+                    grad[0][1] += vj * dv[0] * g[1];
+                    grad[1][0] += vj * dv[1] * g[0];
+                    grad[1][1] += vj * dv[1] * g[1];
+                    let f = vj * dot(x_ij, g) / (dot(x_ij, x_ij) + m.eta2);
+                    let nu2 = nut[i] + nut[j];
+                    sk += f * (2.0 * m.nu + nu2 * m.inv_sigma_k) * (k[i] - k[j]);
+                    se += f * (2.0 * m.nu + nu2 * m.inv_sigma_eps) * (eps[i] - eps[j]);
+                }
+                prod[a] = m.production(nut[i], &grad);
+                dk[a] = sk;
+                de[a] = se;
             }
         });
 }

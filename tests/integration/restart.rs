@@ -243,6 +243,49 @@ fn test_leapfrog_rates_survive_a_restart() {
 }
 
 #[test]
+fn test_turbulence_fields_survive_a_restart() {
+    // k and ε are state: a restart of a dam break with k-ε on must continue them exactly.
+    let sets: Vec<&str> = SETS
+        .iter()
+        .copied()
+        .chain([
+            "physics.turbulence={ model = \"k-epsilon\", k0 = 1e-4, eps0 = 1e-4 }",
+            "time.end=0.1",
+        ])
+        .collect();
+    let base = tempfile::tempdir().unwrap();
+    let (a, b) = (base.path().join("a"), base.path().join("b"));
+    let full = run_to_end(&a, &sets);
+    assert!(full.sim.fluid.turb.is_some());
+    let stop = AtomicBool::new(false);
+    let stop_at = full.summary.steps / 2;
+    let text = format!("{DAM}\n{ANALYSIS}");
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: Some(&stop),
+    };
+    job::run(
+        Start::Fresh(Box::new(scene(&text, &sets))),
+        &opts,
+        &mut |s: &Simulation| {
+            if s.step == stop_at {
+                stop.store(true, Ordering::SeqCst);
+            }
+        },
+    )
+    .unwrap();
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: None,
+    };
+    let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
+    assert_eq!(second.sim.fluid, full.sim.fluid);
+    assert_same_outputs(&a, &b);
+}
+
+#[test]
 fn test_resume_without_checkpoint_is_bad_input() {
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("keep.txt"), "x").unwrap();

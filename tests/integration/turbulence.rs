@@ -1,0 +1,189 @@
+//! k-ε turbulence by itself: decaying homogeneous turbulence (KE-1, the ODE solution
+//! k ∝ (1 + t/t0)^(−n), n = 1/(C_ε2 − 1)), production from exact linear velocity fields,
+//! the diffusion operator on a quadratic field, and a scene without turbulence paying nothing.
+use super::common::{scene, FREE_BLOCK};
+use sphflume::solver::Simulation;
+
+const TURB: &str = "physics.turbulence={ model = \"k-epsilon\", k0 = 0.01, eps0 = 0.01 }";
+
+/// Interior particles: at least `d` from the block [0, 2]² edges (full kernel support).
+fn interior(sim: &Simulation, d: f64) -> Vec<usize> {
+    (0..sim.fluid.len())
+        .filter(|&i| {
+            let x = sim.fluid.pos[i];
+            x[0] > d && x[0] < 2.0 - d && x[1] > d && x[1] < 2.0 - d
+        })
+        .collect()
+}
+
+/// Least-squares residual of a straight line through (t, y), relative to the spread of y.
+fn line_residual(t: &[f64], y: &[f64]) -> f64 {
+    let n = t.len() as f64;
+    let (mt, my) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = t.iter().zip(y).map(|(a, b)| (a - mt) * (b - my)).sum();
+    let sxx: f64 = t.iter().map(|a| (a - mt) * (a - mt)).sum();
+    let syy: f64 = y.iter().map(|b| (b - my) * (b - my)).sum();
+    let slope = sxy / sxx;
+    let res: f64 = t
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (b - my - slope * (a - mt)).powi(2))
+        .sum();
+    res / syy
+}
+
+#[test]
+fn test_ke1_decaying_homogeneous_turbulence_exponent() {
+    // A block of fluid at rest without gravity: P = 0 and uniform k, ε do not diffuse, so
+    // every particle follows dk/dt = −ε, dε/dt = −C_ε2 ε²/k, whose solution is
+    // k = k0 (1 + t/t0)^(−n), n = 1/(C_ε2 − 1) = 1.0870 (VERIFICATION-NOTES §5.2, KE-1).
+    let r = scene(FREE_BLOCK, &[TURB, "time.end=22.0"]);
+    let mut sim = Simulation::new(&r);
+    let (mut t, mut k) = (vec![0.0], vec![0.01]);
+    solver_run(&mut sim, &mut |s| {
+        t.push(s.t);
+        k.push(s.fluid.turb.as_ref().unwrap().k[0]);
+    });
+    let tb = sim.fluid.turb.as_ref().unwrap();
+    let spread = tb.k.iter().fold(0.0f64, |m, &v| m.max((v - tb.k[0]).abs()));
+    assert_eq!(spread, 0.0, "uniform k must stay uniform");
+    assert!(sim.fluid.vel.iter().all(|v| v[0] == 0.0 && v[1] == 0.0));
+    // Fit n without assuming t0: k^(−1/n) is linear in t exactly when n is right; golden-
+    // section search on the straight-line residual.
+    let resid = |n: f64| {
+        let y: Vec<f64> = k.iter().map(|&v| (v / 0.01).powf(-1.0 / n)).collect();
+        line_residual(&t, &y)
+    };
+    let (mut a, mut b) = (0.5, 2.0);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..80 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if resid(c) < resid(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    let n_fit = 0.5 * (a + b);
+    let n_theory = 1.0 / (1.92 - 1.0);
+    println!(
+        "KE-1: n fitted {n_fit:.5}, theory {n_theory:.5}, error {:.3} %, {} samples to t = {:.1} s",
+        100.0 * (n_fit / n_theory - 1.0),
+        t.len(),
+        t.last().unwrap()
+    );
+    // The criterion: within 2 % of 1/(C_ε2 − 1).
+    assert!((n_fit / n_theory - 1.0).abs() < 0.02, "n = {n_fit}");
+    // And k itself against the closed form at the end (first-order sinks, Δt/τ ≈ 1e-2).
+    let t0 = n_theory * 0.01 / 0.01;
+    let k_exact = 0.01 * (1.0 + t.last().unwrap() / t0).powf(-n_theory);
+    let rel = k.last().unwrap() / k_exact - 1.0;
+    println!(
+        "KE-1: k(t_end) = {:.6e}, exact {k_exact:.6e} ({:.3} %)",
+        k.last().unwrap(),
+        100.0 * rel
+    );
+    assert!(rel.abs() < 0.02, "{rel}");
+}
+
+fn solver_run(sim: &mut Simulation, f: &mut dyn FnMut(&Simulation)) {
+    sphflume::solver::run(sim, &mut [], f).unwrap();
+}
+
+#[test]
+fn test_production_from_linear_velocity_fields_is_exact() {
+    // The renormalised gradient is exact for linear fields, so on interior particles
+    // P = 2 ν_T S:S to round-off: simple shear u = S z gives ν_T S², pure strain
+    // (S x, −S z) gives 4 ν_T S²; the vorticity option gives ν_T ω²: S² and 0.
+    let s_rate = 0.7;
+    for (production, field, strain_p, vort_p) in [
+        ("strain", 0, 1.0, 1.0),
+        ("strain", 1, 4.0, 0.0),
+        ("vorticity", 0, 1.0, 1.0),
+        ("vorticity", 1, 4.0, 0.0),
+    ] {
+        let set = format!(
+            "physics.turbulence={{ model = \"k-epsilon\", k0 = 0.02, eps0 = 0.03, production = \"{production}\" }}"
+        );
+        let r = scene(
+            FREE_BLOCK,
+            &[&set, "physics.renormalisation={ min_eigenvalue = 0.5 }"],
+        );
+        let mut sim = Simulation::new(&r);
+        for i in 0..sim.fluid.len() {
+            let x = sim.fluid.pos[i];
+            sim.fluid.vel[i] = if field == 0 {
+                [s_rate * x[1], 0.0]
+            } else {
+                [s_rate * x[0], -s_rate * x[1]]
+            };
+        }
+        sim.compute_rates();
+        let nu_t = 0.09 * 0.02 * 0.02 / 0.03;
+        let expect = nu_t
+            * s_rate
+            * s_rate
+            * if production == "strain" {
+                strain_p
+            } else {
+                vort_p
+            };
+        let idx = interior(&sim, 2.0 * r.derived.support_radius);
+        assert!(idx.len() > 20);
+        for &i in &idx {
+            let p = sim.ws.prod[i];
+            assert!(
+                (p - expect).abs() <= 1e-9 * nu_t * s_rate * s_rate,
+                "{production}, field {field}: P = {p}, expected {expect}"
+            );
+        }
+    }
+}
+
+#[test]
+fn test_diffusion_of_a_quadratic_field() {
+    // At rest, k = a + b x² with ε = C_μ k²/ν0 (so ν_T = ν0 everywhere): the diffusion rate
+    // is (ν + ν0/σ_k) ∂²k/∂x² = 2b (ν + ν0). With the renormalised gradient the lattice sum
+    // of Morris' Laplacian is exact for a quadratic field; what remains is the 0.01 h²
+    // regularisation of 1/r², which lowers the weight of the nearest neighbours (r = Σ,
+    // h = 1.5 Σ) by η²/(Σ² + η²) = 2.2 %: the bound used here is 2.5 %.
+    let r = scene(
+        FREE_BLOCK,
+        &[TURB, "physics.renormalisation={ min_eigenvalue = 0.5 }"],
+    );
+    let mut sim = Simulation::new(&r);
+    let (a, b, nu0) = (0.01, 0.003, 2e-3);
+    let nu = r.scene.fluid.kinematic_viscosity;
+    {
+        let t = sim.fluid.turb.as_mut().unwrap();
+        for i in 0..t.k.len() {
+            let x = sim.fluid.pos[i][0];
+            t.k[i] = a + b * x * x;
+            t.eps[i] = 0.09 * t.k[i] * t.k[i] / nu0;
+        }
+    }
+    sim.compute_rates();
+    let expect = 2.0 * b * (nu + nu0);
+    let idx = interior(&sim, 2.0 * r.derived.support_radius);
+    let worst = idx
+        .iter()
+        .map(|&i| (sim.ws.diff_k[i] / expect - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "diffusion of k = a + b x²: worst relative error {worst:.2e} on {} particles",
+        idx.len()
+    );
+    assert!(worst < 0.025, "{worst}");
+    // The error has the sign of the regularisation: the operator under-estimates.
+    assert!(idx.iter().all(|&i| sim.ws.diff_k[i] < expect));
+}
+
+#[test]
+fn test_without_turbulence_nothing_is_allocated() {
+    let r = scene(FREE_BLOCK, &["time.max_steps=3"]);
+    let mut sim = Simulation::new(&r);
+    solver_run(&mut sim, &mut |_| {});
+    assert!(sim.fluid.turb.is_none());
+    assert!(sim.ws.k.is_empty() && sim.ws.nut.is_empty() && sim.ws.prod.is_empty());
+    assert!(sphflume::snapshot::Frame::from_sim(&sim).k.is_empty());
+}
