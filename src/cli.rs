@@ -79,6 +79,14 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The wave-flume report of a finished run: report.md, report_waves.nc, H(x) figure.
+    Report {
+        /// Run directory (with resolved.toml and analysis/wave_gauges.nc).
+        dir: PathBuf,
+        /// Runs of the same scene at other resolutions, for the crest-height table.
+        #[arg(long = "compare", value_name = "DIR")]
+        compare: Vec<PathBuf>,
+    },
     /// Interpolate one particle frame onto a grid and write NetCDF (and VTK).
     Interpolate(crate::cli_analysis::InterpolateArgs),
     /// Willmott index (and RMSE, bias) of a model series against measurements.
@@ -168,6 +176,20 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Interpolate(args) => crate::cli_analysis::interpolate(args),
+        Command::Report { dir, compare } => {
+            #[cfg(feature = "netcdf")]
+            {
+                let p = sphflume::analysis::flume_report::write(&dir, &compare)
+                    .map_err(|e| CliError::Input(anyhow::anyhow!(e)))?;
+                println!("{}", p.display());
+                Ok(())
+            }
+            #[cfg(not(feature = "netcdf"))]
+            {
+                let _ = (dir, compare);
+                bail!("the report needs the netcdf feature")
+            }
+        }
         Command::Compare {
             model,
             measured,

@@ -145,7 +145,39 @@ pub fn run(
         // The run is complete: nothing is left to resume.
         std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
     }
+    if !summary.interrupted {
+        let stats = crate::analysis::flume_report::RunStats {
+            particles: summary.n_fluid,
+            steps: sim.step,
+            wall_seconds: summary.wall_seconds,
+            particle_steps_per_second: summary.particle_steps_per_second,
+            threads: rayon::current_num_threads(),
+            spacing: sim.resolved.scene.fluid.spacing,
+        };
+        let p = out.join("run.json");
+        let json = serde_json::to_string_pretty(&stats).unwrap_or_default();
+        crate::output::write_atomic(&p, json.as_bytes()).map_err(io(&p))?;
+        #[cfg(feature = "netcdf")]
+        if is_flume(&sim.resolved) {
+            match crate::analysis::flume_report::write(out, &[]) {
+                Ok(p) => tracing::info!("report {}", p.display()),
+                Err(e) => tracing::warn!("no flume report: {e}"),
+            }
+        }
+    }
     Ok(Outcome { summary, sim })
+}
+
+/// A wave flume: a piston paddle and elevation gauges (the report needs both).
+fn is_flume(r: &Resolved) -> bool {
+    r.scene
+        .walls
+        .iter()
+        .any(|w| matches!(w.motion, Some(crate::scene::Motion::Piston { .. })))
+        && r.scene
+            .analysis
+            .as_ref()
+            .is_some_and(|a| a.wave_gauges.is_some())
 }
 
 /// The scene's sinks, new or continued from their checkpointed states.

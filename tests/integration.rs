@@ -4,6 +4,7 @@ mod integration {
     mod analysis_pipeline;
     mod bad_input;
     mod common;
+    mod flume;
     mod fuzz;
     mod neighbours;
     mod operators;

@@ -300,3 +300,86 @@ pub fn surface_curves(stem: &Path, curves: &[(String, &SurfaceLine)], title: &st
     )?;
     rename_into_place(stem)
 }
+
+/// One series of an x–y plot: label, points, drawn as markers (`true`) or a line.
+pub type Series = (String, Vec<(Real, Real)>, bool);
+
+fn draw_xy<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    axes: [&str; 2],
+    series: &[Series],
+) -> DrawResult {
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let all: Vec<(Real, Real)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
+    let (x0, x1) = all
+        .iter()
+        .fold((Real::MAX, Real::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = all
+        .iter()
+        .fold((Real::MAX, Real::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let pad = 0.05 * (y1 - y0).max(1e-9);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(axes[0])
+        .y_desc(axes[1])
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    let colours = [BLUE, RED, GREEN, BLACK, MAGENTA];
+    for (k, (name, pts, markers)) in series.iter().enumerate() {
+        let c = colours[k % colours.len()];
+        if *markers {
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                .map_err(e)?
+                .label(name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(e)?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)
+}
+
+/// An x–y plot of `series`: `stem.png` and `stem.svg`.
+pub fn xy_plot(stem: &Path, title: &str, axes: [&str; 2], series: &[Series]) -> DrawResult {
+    if !font_ready() || series.iter().all(|s| s.1.is_empty()) {
+        return Ok(());
+    }
+    let [png, svg] = tmp_names(stem);
+    draw_xy(
+        BitMapBackend::new(&png, (1000, 600)).into_drawing_area(),
+        title,
+        axes,
+        series,
+    )?;
+    draw_xy(
+        SVGBackend::new(&svg, (1000, 600)).into_drawing_area(),
+        title,
+        axes,
+        series,
+    )?;
+    rename_into_place(stem)
+}

@@ -2,6 +2,28 @@
 use super::schema::Block;
 use crate::real::{Real, Vec2};
 
+/// The block's particles: its lattice, without the points behind a wall or within Σ/2 of one
+/// when the block is `clip`ped (the nearest wall segment whose foot holds the point decides).
+pub fn fluid_points(block: &Block, spacing: Real, walls: &crate::boundary::WallSet) -> Vec<Vec2> {
+    let pts = block_lattice(block, spacing);
+    if !block.clip {
+        return pts;
+    }
+    let st = walls.state(0.0);
+    pts.into_iter()
+        .filter(|&x| {
+            let mut best: Option<(Real, Real)> = None;
+            for s in 0..walls.segments.len() {
+                let (d, within) = walls.signed_distance(s, &st, x);
+                if within && best.is_none_or(|(a, _)| d.abs() < a) {
+                    best = Some((d.abs(), d));
+                }
+            }
+            !matches!(best, Some((_, d)) if d < 0.5 * spacing)
+        })
+        .collect()
+}
+
 /// Particles [`block_lattice`] makes, as a real number (no overflow for absurd inputs).
 pub fn block_count(block: &Block, spacing: Real) -> Real {
     let n = |d: usize| ((block.max[d] - block.min[d]) / spacing).round().max(0.0);

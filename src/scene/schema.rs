@@ -86,6 +86,11 @@ pub struct Block {
     /// Initial pressure: hydrostatic below the block's top (`true`, default) or p0 everywhere.
     #[serde(default = "yes")]
     pub hydrostatic: bool,
+    /// Drop the lattice points behind a wall or closer than Σ/2 to one (`true`), so a
+    /// rectangle can fill the water over a sloping beach. Default false: every point must
+    /// then lie on the fluid side.
+    #[serde(default)]
+    pub clip: bool,
 }
 
 /// Velocity boundary condition imposed through the ghost velocity.

@@ -80,7 +80,7 @@ fn open_sides(s: &Scene, c: &mut Checker) {
         })
     };
     for (k, b) in f.blocks.iter().enumerate() {
-        let pts = geometry::block_lattice(b, f.spacing);
+        let pts = geometry::fluid_points(b, f.spacing, &ws);
         let (lo, hi) = pts
             .iter()
             .fold(([Real::MAX; 2], [Real::MIN; 2]), |(lo, hi), p| {
@@ -264,7 +264,17 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
             &format!("a spacing that gives ≤ {MAX_PARTICLES:.0e} particles (the paper's finest run has 24,000)"),
         );
     }
-    let n_fluid = if c.0.is_empty() { n_count as usize } else { 0 };
+    let n_fluid = if !c.0.is_empty() {
+        0
+    } else if f.blocks.iter().any(|b| b.clip) {
+        let ws = WallSet::new(&s.walls);
+        f.blocks
+            .iter()
+            .map(|b| geometry::fluid_points(b, f.spacing, &ws).len())
+            .sum()
+    } else {
+        n_count as usize
+    };
     let mut walls_ok = true;
     for (w, wall) in s.walls.iter().enumerate() {
         let field = format!("walls[{w}].points");
@@ -340,7 +350,7 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
         let ws = WallSet::new(&s.walls);
         let st = ws.state(0.0);
         for (k, b) in f.blocks.iter().enumerate() {
-            let behind = geometry::block_lattice(b, f.spacing)
+            let behind = geometry::fluid_points(b, f.spacing, &ws)
                 .into_iter()
                 .filter(|&x| {
                     // The nearest segment whose foot contains x decides the side.

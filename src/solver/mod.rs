@@ -115,11 +115,12 @@ impl Simulation {
         let set = PhysicsSet::new(resolved);
         let s = &resolved.scene;
         let mut fluid = FluidParticles::default();
+        let walls = WallSet::new(&s.walls);
         let spacing = s.fluid.spacing;
         let g = norm(s.fluid.gravity);
         for block in &s.fluid.blocks {
             let area = spacing * spacing;
-            for x in geometry::block_lattice(block, spacing) {
+            for x in geometry::fluid_points(block, spacing, &walls) {
                 let p = if block.hydrostatic {
                     set.eos.p0 + s.fluid.rho0 * g * (block.max[1] - x[1])
                 } else {
@@ -143,7 +144,7 @@ impl Simulation {
             });
         }
         Self {
-            walls: WallSet::new(&s.walls),
+            walls,
             resolved: resolved.clone(),
             set,
             fluid,

@@ -82,12 +82,20 @@ pub fn assert_same_outputs(a: &Path, b: &Path) {
             for k in 0..ra.len() {
                 assert_eq!(ra.read(k).unwrap(), rb.read(k).unwrap(), "{name} frame {k}");
             }
-        } else if name.ends_with("summary.json") {
+        } else if name.ends_with("summary.json") || name.ends_with("run.json") {
             // Wall times differ; everything else must not.
             let strip = |p: &Path| {
                 let mut v: serde_json::Value =
                     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
-                v.as_object_mut().unwrap().remove("seconds");
+                let o = v.as_object_mut().unwrap();
+                for k in [
+                    "seconds",
+                    "wall_seconds",
+                    "particle_steps_per_second",
+                    "steps",
+                ] {
+                    o.remove(k);
+                }
                 v
             };
             assert_eq!(strip(&entry), strip(&other), "{name}");

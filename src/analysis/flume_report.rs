@@ -1,0 +1,387 @@
+//! The wave-flume report of a run directory (`report.md`, `report_waves.nc`, H(x) figure):
+//! waves near the paddle against the target, height loss along the flat bed, H(x) on the
+//! slope against linear shoaling, and the breaker against De Padova et al. (2018) §2–4.
+//! It reads what the run wrote (`resolved.toml`, `analysis/wave_gauges.nc`,
+//! `analysis/summary.json`, `run.json`), so it can be rerun on any finished run.
+use super::waves::{shoaling, zero_up_crossing, WaveStats};
+use crate::real::Real;
+use crate::scene::{Motion, Resolved};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What the report found, per gauge and overall.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FlumeReport {
+    /// Gauge x (m) and its statistics over the window (None: no whole wave).
+    pub gauges: Vec<(Real, Option<WaveStats>)>,
+    /// Averaging window (s).
+    pub window: [Real; 2],
+    /// Target H, T, d of the paddle.
+    pub target: [Real; 3],
+    /// (a) mean H and T of the gauges 3–4 m from the paddle, errors (fractions).
+    pub paddle: Option<[Real; 4]>,
+    /// (b) relative H loss along the flat bed (linear fit over the flat gauges).
+    pub flat_loss: Option<Real>,
+    /// (c) (x, d, H, H_shoaling) on the slope up to breaking.
+    pub shoaling: Vec<[Real; 4]>,
+    /// (d) breaker: x_b, depth, H_b, Iribarren number, type.
+    pub breaker: Option<(Real, Real, Real, Real, String)>,
+}
+
+fn read_err(p: &Path, e: impl std::fmt::Display) -> String {
+    format!("{}: {e}", p.display())
+}
+
+/// z of the bed under x: the highest non-vertical wall point at x below the still-water level.
+fn bed(r: &Resolved, x: Real, level: Real) -> Option<Real> {
+    let mut best: Option<Real> = None;
+    for w in &r.scene.walls {
+        if w.motion.is_some() {
+            continue;
+        }
+        for s in w.points.windows(2) {
+            let (a, b) = (s[0], s[1]);
+            let (lo, hi) = (a[0].min(b[0]), a[0].max(b[0]));
+            if hi - lo < 1e-12 || x < lo || x > hi {
+                continue;
+            }
+            let z = a[1] + (b[1] - a[1]) * (x - a[0]) / (b[0] - a[0]);
+            if z < level && best.is_none_or(|v| z > v) {
+                best = Some(z);
+            }
+        }
+    }
+    best
+}
+
+/// Build the report of run directory `dir`.
+#[cfg(feature = "netcdf")]
+pub fn build(dir: &Path) -> Result<FlumeReport, String> {
+    let rp = dir.join("resolved.toml");
+    let r: Resolved = toml::from_str(&std::fs::read_to_string(&rp).map_err(|e| read_err(&rp, e))?)
+        .map_err(|e| read_err(&rp, e))?;
+    let Some((h_t, t_t, d_t)) = r.scene.walls.iter().find_map(|w| match &w.motion {
+        Some(Motion::Piston {
+            wave_height,
+            period,
+            depth,
+            ..
+        }) => Some((*wave_height, *period, *depth)),
+        _ => None,
+    }) else {
+        return Err(format!(
+            "{}: no piston paddle: not a wave flume",
+            rp.display()
+        ));
+    };
+    let level = r
+        .scene
+        .fluid
+        .blocks
+        .iter()
+        .map(|b| b.max[1])
+        .fold(Real::MIN, Real::max);
+    let g = crate::boundary::motion::PISTON_G;
+    let wp = dir.join("analysis/wave_gauges.nc");
+    let f = netcdf::open(&wp).map_err(|e| read_err(&wp, e))?;
+    let get = |name: &str| -> Result<Vec<Real>, String> {
+        f.variable(name)
+            .ok_or_else(|| read_err(&wp, format!("no variable {name}")))?
+            .get_values::<Real, _>(..)
+            .map_err(|e| read_err(&wp, e))
+    };
+    let (t, xs, eta) = (get("time")?, get("x")?, get("eta")?);
+    let ns = xs.len();
+    let window = r
+        .scene
+        .analysis
+        .as_ref()
+        .and_then(|a| a.average.as_ref())
+        .map(|a| [a.start, a.start + a.periods as Real * a.period])
+        .unwrap_or([0.5 * r.scene.time.end, r.scene.time.end]);
+    let gauges: Vec<(Real, Option<WaveStats>)> = (0..ns)
+        .map(|s| {
+            let series: Vec<Real> = (0..t.len()).map(|k| eta[k * ns + s]).collect();
+            (xs[s], zero_up_crossing(&t, &series, window[0], window[1]))
+        })
+        .collect();
+    let depth = |x: Real| bed(&r, x, level).map(|z| level - z);
+    // (a) 3–4 m from the paddle.
+    let near: Vec<&WaveStats> = gauges
+        .iter()
+        .filter(|(x, _)| (3.0..=4.0).contains(x))
+        .filter_map(|(_, s)| s.as_ref())
+        .collect();
+    let paddle = (!near.is_empty()).then(|| {
+        let h = near.iter().map(|s| s.height).sum::<Real>() / near.len() as Real;
+        let p = near.iter().map(|s| s.period).sum::<Real>() / near.len() as Real;
+        [h, p, h / h_t - 1.0, p / t_t - 1.0]
+    });
+    // (b) flat bed: gauges where the depth is the paddle's, from 1 m on (the paddle's
+    // evanescent modes decay within about a depth).
+    let flat: Vec<(Real, Real)> = gauges
+        .iter()
+        .filter(|(x, s)| {
+            *x >= 1.0 && s.is_some() && depth(*x).is_some_and(|d| (d - d_t).abs() < 1e-6)
+        })
+        .map(|(x, s)| (*x, s.unwrap().height))
+        .collect();
+    let flat_loss = (flat.len() >= 3).then(|| {
+        let n = flat.len() as Real;
+        let (mx, my) = (
+            flat.iter().map(|p| p.0).sum::<Real>() / n,
+            flat.iter().map(|p| p.1).sum::<Real>() / n,
+        );
+        let slope = flat.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<Real>()
+            / flat.iter().map(|p| (p.0 - mx).powi(2)).sum::<Real>();
+        let (x0, x1) = (flat[0].0, flat[flat.len() - 1].0);
+        let h0 = my + slope * (x0 - mx);
+        -slope * (x1 - x0) / h0
+    });
+    let breaking = {
+        let sp = dir.join("analysis/summary.json");
+        std::fs::read_to_string(&sp)
+            .ok()
+            .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+            .and_then(|v| {
+                v.get("breaking")
+                    .and_then(|b| b.get("x_break"))
+                    .and_then(|x| x.as_f64())
+            })
+    };
+    // (c) the slope, from its toe (the last flat gauge) to breaking.
+    let reference = flat.last().copied();
+    let shoal: Vec<[Real; 4]> = match reference {
+        Some((x_ref, h_ref)) => gauges
+            .iter()
+            .filter(|(x, s)| *x > x_ref && s.is_some() && breaking.is_none_or(|xb| *x <= xb))
+            .filter_map(|(x, s)| {
+                let d = depth(*x)?;
+                (d > 0.0).then(|| [*x, d, s.unwrap().height, h_ref * shoaling(t_t, d_t, d, g)])
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    // (d) breaker: height at the last gauge before the break point; Iribarren ξ_b =
+    // tan β / √(H_b/L0), L0 = g T²/2π; Battjes (1974): < 0.4 spilling, 0.4–2.0 plunging.
+    let breaker = breaking.and_then(|xb| {
+        let db = depth(xb)?;
+        let hb = gauges
+            .iter()
+            .rfind(|(x, s)| *x <= xb && s.is_some())
+            .map(|(_, s)| s.unwrap().height)?;
+        let slope = {
+            let (za, zb) = (bed(&r, xb - 0.5, level)?, bed(&r, xb + 0.5, level)?);
+            (zb - za).abs()
+        };
+        let l0 = g * t_t * t_t / (2.0 * std::f64::consts::PI);
+        let xi = slope / (hb / l0).sqrt();
+        let kind = if xi < 0.4 {
+            "spilling"
+        } else if xi <= 2.0 {
+            "plunging"
+        } else {
+            "surging/collapsing"
+        };
+        Some((xb, db, hb, xi, kind.to_string()))
+    });
+    Ok(FlumeReport {
+        gauges,
+        window,
+        target: [h_t, t_t, d_t],
+        paddle,
+        flat_loss,
+        shoaling: shoal,
+        breaker,
+    })
+}
+
+/// Run statistics a finished job leaves in `run.json`.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct RunStats {
+    /// Fluid particles.
+    pub particles: usize,
+    /// Steps.
+    pub steps: u64,
+    /// Wall time of the run loop (s).
+    pub wall_seconds: Real,
+    /// Particle-steps per second.
+    pub particle_steps_per_second: Real,
+    /// Worker threads.
+    pub threads: usize,
+    /// Particle spacing Σ (m).
+    pub spacing: Real,
+}
+
+/// Write `report.md`, `report_waves.nc` and `fig_wave_height.{png,svg}` into `dir`; `others`
+/// are runs of the same scene at other resolutions for the crest-height comparison.
+#[cfg(feature = "netcdf")]
+pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
+    let rep = build(dir)?;
+    let mut md = String::new();
+    let [h_t, t_t, d_t] = rep.target;
+    let pct = |v: Real| format!("{:+.2} %", 100.0 * v);
+    let _ = writeln!(md, "# Wave-flume report: {}\n", dir.display());
+    let _ = writeln!(
+        md,
+        "Target: H = {h_t} m, T = {t_t} s, d = {d_t} m. Statistics of zero-up-crossing waves over t = {:.1}–{:.1} s (the averaging window).\n",
+        rep.window[0], rep.window[1]
+    );
+    let _ = writeln!(
+        md,
+        "## (a) Waves 3–4 m from the paddle (goal: H within 5 %, T within 1 %)\n"
+    );
+    match rep.paddle {
+        Some([h, p, eh, ep]) => {
+            let _ = writeln!(
+                md,
+                "H = {h:.4} m ({}, {}), T = {p:.4} s ({}, {})\n",
+                pct(eh),
+                if eh.abs() <= 0.05 { "pass" } else { "FAIL" },
+                pct(ep),
+                if ep.abs() <= 0.01 { "pass" } else { "FAIL" }
+            );
+        }
+        None => md.push_str("no whole wave at gauges between 3 and 4 m\n\n"),
+    }
+    let _ = writeln!(
+        md,
+        "## (b) Height loss along the flat bed (goal: below 5 %)\n"
+    );
+    match rep.flat_loss {
+        Some(l) => {
+            let _ = writeln!(
+                md,
+                "linear fit of H over the flat-bed gauges from 1 m: loss {} ({})\n",
+                pct(l),
+                if l < 0.05 { "pass" } else { "FAIL" }
+            );
+        }
+        None => md.push_str("fewer than 3 flat-bed gauges with waves\n\n"),
+    }
+    let _ = writeln!(
+        md,
+        "## (c) H(x) on the slope against linear shoaling, until breaking\n"
+    );
+    md.push_str(
+        "| x (m) | d (m) | H (m) | H linear shoaling (m) | difference |\n|---|---|---|---|---|\n",
+    );
+    for [x, d, h, hs] in &rep.shoaling {
+        let _ = writeln!(
+            md,
+            "| {x:.2} | {d:.3} | {h:.4} | {hs:.4} | {} |",
+            pct(h / hs - 1.0)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n## (d) The breaker (paper: x ≈ 14.9 m, d ≈ 0.11 m, ξ_b = 0.71, plunging)\n"
+    );
+    match &rep.breaker {
+        Some((xb, db, hb, xi, kind)) => {
+            let _ = writeln!(
+                md,
+                "first overturning at x = {xb:.3} m, depth {db:.3} m; H_b (last gauge before it) = {hb:.4} m; ξ_b = {xi:.3}: {kind}\n"
+            );
+        }
+        None => md.push_str("no breaking event detected in the analysis window\n\n"),
+    }
+    let _ = writeln!(md, "## (e) Crest heights at the sections, by resolution\n");
+    md.push_str("| run | Σ (m) | particles | wall time (s) | x = 12.46 | 13.66 | 14.5 | 14.6 |\n|---|---|---|---|---|---|---|---|\n");
+    for d in std::iter::once(dir.to_path_buf()).chain(others.iter().cloned()) {
+        let stats: RunStats = std::fs::read_to_string(d.join("run.json"))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .unwrap_or_default();
+        let crest = |x: Real| {
+            build(&d).ok().and_then(|r| {
+                r.gauges
+                    .iter()
+                    .find(|(gx, _)| (gx - x).abs() < 1e-6)
+                    .and_then(|(_, s)| s.map(|s| format!("{:.4}", s.crest)))
+            })
+        };
+        let cells: Vec<String> = [12.46, 13.66, 14.5, 14.6]
+            .iter()
+            .map(|&x| crest(x).unwrap_or_else(|| "—".into()))
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.0} | {} |",
+            d.display(),
+            stats.spacing,
+            stats.particles,
+            stats.wall_seconds,
+            cells.join(" | ")
+        );
+    }
+    md.push_str("\nNo measured crest heights are available here (the paper's Fig. 4 data are not published): the table compares resolutions with each other.\n");
+    let _ = writeln!(md, "\n## (f) Vorticity and surface velocity figures\n");
+    for name in [
+        "fig7_mean_vorticity_section0",
+        "fig7_mean_vorticity_surf_zone",
+        "fig10_surface_velocity",
+    ] {
+        if dir.join("analysis").join(format!("{name}.png")).exists() {
+            let _ = writeln!(md, "- `analysis/{name}.png` / `.svg`");
+        }
+    }
+    md.push_str("\nFields behind them: `analysis/mean_*.nc` (time means, ω of the mean velocity), `analysis/phase_*.nc` (40 phase bins), `analysis/breaking.nc` (before / during / after splash-down, when detected), `analysis/surface.nc` (Uₛ, Uₛ∂Uₛ/∂s).\n");
+    let path = dir.join("report.md");
+    crate::output::write_atomic(&path, md.as_bytes()).map_err(|e| read_err(&path, e))?;
+    // H(x) figure and its numbers.
+    let hx: Vec<(Real, Real)> = rep
+        .gauges
+        .iter()
+        .filter_map(|(x, s)| s.map(|s| (*x, s.height)))
+        .collect();
+    let hs: Vec<(Real, Real)> = rep.shoaling.iter().map(|r| (r[0], r[3])).collect();
+    crate::output::figures::xy_plot(
+        &dir.join("fig_wave_height"),
+        "Wave height along the flume",
+        ["x (m)", "H (m)"],
+        &[
+            ("model".into(), hx.clone(), true),
+            ("linear shoaling".into(), hs, false),
+        ],
+    )?;
+    let np = dir.join("report_waves.nc");
+    let mut nc = crate::output::netcdf::NcFile::create(&np, "sphflume wave-flume statistics", "")?;
+    let n = rep.gauges.len();
+    nc.dim("station", Some(n))?;
+    let meta = |u: &'static str, l: &'static str| crate::output::netcdf::VarMeta {
+        units: u,
+        long_name: l,
+        ..Default::default()
+    };
+    let col = |f: &dyn Fn(&WaveStats) -> Real| -> Vec<Real> {
+        rep.gauges
+            .iter()
+            .map(|(_, s)| s.as_ref().map_or(Real::NAN, f))
+            .collect()
+    };
+    let xs: Vec<Real> = rep.gauges.iter().map(|g| g.0).collect();
+    for (name, m, v) in [
+        ("x", meta("m", "gauge x"), xs),
+        (
+            "height",
+            meta("m", "mean zero-up-crossing wave height"),
+            col(&|s| s.height),
+        ),
+        (
+            "period",
+            meta("s", "mean zero-up-crossing period"),
+            col(&|s| s.period),
+        ),
+        (
+            "crest",
+            meta("m", "mean crest elevation above the mean level"),
+            col(&|s| s.crest),
+        ),
+    ] {
+        nc.var(name, &["station"], m, None)?;
+        nc.put(name, &v, &[0], &[n])?;
+    }
+    nc.finish()?;
+    Ok(path)
+}

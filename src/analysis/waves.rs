@@ -1,0 +1,115 @@
+//! Wave statistics of elevation records: zero-up-crossing heights and periods, and linear
+//! shoaling (energy-flux conservation) to compare H(x) on a beach with.
+use crate::boundary::wavemaker::wavenumber;
+use crate::real::Real;
+
+/// Mean statistics of the zero-up-crossing waves in a record.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WaveStats {
+    /// Whole waves counted.
+    pub waves: usize,
+    /// Mean height crest − trough (m).
+    pub height: Real,
+    /// Mean zero-up-crossing period (s).
+    pub period: Real,
+    /// Mean crest elevation above the record's mean level (m).
+    pub crest: Real,
+    /// Mean level of the record in the window (m).
+    pub mean_level: Real,
+}
+
+/// Zero-up-crossing analysis of η(t) between `t0` and `t1` about the window's mean level;
+/// crossings are placed by linear interpolation. A wave containing a NaN sample (a dry gauge)
+/// is skipped. `None` when no whole wave is found.
+pub fn zero_up_crossing(t: &[Real], eta: &[Real], t0: Real, t1: Real) -> Option<WaveStats> {
+    let idx: Vec<usize> = (0..t.len().min(eta.len()))
+        .filter(|&i| t[i] >= t0 && t[i] <= t1)
+        .collect();
+    let wet: Vec<Real> = idx
+        .iter()
+        .map(|&i| eta[i])
+        .filter(|v| v.is_finite())
+        .collect();
+    if wet.len() < 4 {
+        return None;
+    }
+    let mean = wet.iter().sum::<Real>() / wet.len() as Real;
+    let mut ups: Vec<(Real, usize)> = Vec::new();
+    for w in idx.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (ea, eb) = (eta[a] - mean, eta[b] - mean);
+        if ea < 0.0 && eb >= 0.0 {
+            let tc = t[a] + (t[b] - t[a]) * (-ea) / (eb - ea);
+            ups.push((tc, b));
+        }
+    }
+    let (mut n, mut hs, mut ts, mut cs) = (0, 0.0, 0.0, 0.0);
+    for w in ups.windows(2) {
+        let ((ta, ia), (tb, ib)) = (w[0], w[1]);
+        let seg = &eta[ia..ib];
+        if seg.iter().any(|v| !v.is_finite()) {
+            continue;
+        }
+        let hi = seg.iter().cloned().fold(Real::MIN, Real::max) - mean;
+        let lo = seg.iter().cloned().fold(Real::MAX, Real::min) - mean;
+        n += 1;
+        hs += hi - lo;
+        ts += tb - ta;
+        cs += hi;
+    }
+    (n > 0).then(|| WaveStats {
+        waves: n,
+        height: hs / n as Real,
+        period: ts / n as Real,
+        crest: cs / n as Real,
+        mean_level: mean,
+    })
+}
+
+/// Group velocity of linear waves of period T at depth d (m/s).
+pub fn group_velocity(period: Real, depth: Real, g: Real) -> Real {
+    let k = wavenumber(period, depth, g);
+    let omega = 2.0 * std::f64::consts::PI / period;
+    let kd = k * depth;
+    0.5 * omega / k * (1.0 + 2.0 * kd / (2.0 * kd).sinh())
+}
+
+/// Linear shoaling coefficient H/H_ref = √(C_g,ref / C_g) from depth `d_ref` to `d`
+/// (energy flux conserved, no reflection, no dissipation).
+pub fn shoaling(period: Real, d_ref: Real, d: Real, g: Real) -> Real {
+    (group_velocity(period, d_ref, g) / group_velocity(period, d, g)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_record_gives_its_height_and_period() {
+        // η = a sin(2πt/T) + 0.3: H = 2a, T exact, crest a above the mean level 0.3.
+        let (a, per) = (0.05, 2.0);
+        let t: Vec<Real> = (0..4000).map(|i| i as Real * 0.01).collect();
+        let eta: Vec<Real> = t
+            .iter()
+            .map(|&t| a * (2.0 * std::f64::consts::PI * t / per).sin() + 0.3)
+            .collect();
+        let s = zero_up_crossing(&t, &eta, 0.0, 40.0).unwrap();
+        assert_eq!(s.waves, 19);
+        // Sampling at T/200 puts the sampled extremes within a(1 − cos(π/200)) of the peaks.
+        assert!(
+            (s.height - 2.0 * a).abs() < 2.0 * a * 1.3e-4,
+            "{}",
+            s.height
+        );
+        assert!((s.period - per).abs() < 1e-9, "{}", s.period);
+        assert!((s.mean_level - 0.3).abs() < 1e-3);
+    }
+
+    #[test]
+    fn shoaling_is_one_at_the_reference_and_follows_greens_law_in_shallow_water() {
+        assert!((shoaling(2.0, 0.8, 0.8, 9.81) - 1.0).abs() < 1e-12);
+        // Shallow water: C_g → √(g d), so H ∝ d^(−1/4) (Green's law) between two shallow depths.
+        let r = shoaling(60.0, 0.2, 0.05, 9.81);
+        assert!((r / 4f64.powf(0.25) - 1.0).abs() < 2e-3, "{r}");
+    }
+}

@@ -1,0 +1,104 @@
+//! The wave-flume pieces: the plunging-breaker scene (its particle count against the paper's),
+//! blocks clipped under the beach, and the flume report on synthetic gauge records whose
+//! answers are known (linear waves shoaling by energy flux, a known break point).
+use sphflume::scene;
+
+const PB: &str = include_str!("../../pipelines/plunging_breaker.toml");
+
+#[test]
+fn test_plunging_breaker_scene_matches_the_papers_particle_counts() {
+    // De Padova et al. (2018) §4: "from about 1500 to 24,000" particles for Σ = 0.08–0.02 m.
+    // The water is 8 m × 0.8 m flat plus the 8 m × 0.8 m triangle over the beach, 9.6 m²:
+    // 1500 and 24,000 lattice cells; clipping Σ/2 from the bed and beach removes a row.
+    for (sigma, paper) in [(0.08, 1500.0), (0.04, 6000.0), (0.02, 24000.0)] {
+        let r = scene::from_str("pb.toml", PB, &[format!("fluid.spacing={sigma}")]).unwrap();
+        let n = r.derived.n_fluid as f64;
+        assert!((n / paper - 1.0).abs() < 0.04, "Σ = {sigma}: {n} particles");
+        // Clipped: no particle behind the beach or within Σ/2 of it.
+        let sim = sphflume::solver::Simulation::new(&r);
+        assert_eq!(sim.fluid.len(), r.derived.n_fluid);
+        for x in &sim.fluid.pos {
+            if x[0] > 8.0 {
+                let bed = -0.8 + (x[0] - 8.0) / 10.0;
+                let dist = (x[1] - bed) / (1.0f64 + 0.01).sqrt();
+                assert!(dist >= 0.5 * sigma - 1e-9, "{x:?} at {dist} from the beach");
+            }
+        }
+    }
+}
+
+#[test]
+fn test_flume_report_on_synthetic_linear_waves() {
+    use sphflume::analysis::waves::shoaling;
+    let dir = tempfile::tempdir().unwrap();
+    let r = scene::from_str("pb.toml", PB, &["fluid.spacing=0.08".to_string()]).unwrap();
+    std::fs::write(dir.path().join("resolved.toml"), r.to_toml()).unwrap();
+    let an = dir.path().join("analysis");
+    std::fs::create_dir_all(&an).unwrap();
+    // Gauges: linear waves of H = 0.1 m, T = 2 s on the flat bed, shoaling by energy flux on
+    // the beach (depth 0.8 − (x − 8)/10), with a 2 % loss per 7 m along the flat bed.
+    let xs = [
+        1.0, 2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 13.0, 14.0, 14.5,
+    ];
+    let depth = |x: f64| 0.8 - ((x - 8.0) / 10.0).max(0.0);
+    let height = |x: f64| {
+        let flat = 0.1 * (1.0 - 0.02 * (x.min(8.0) - 1.0) / 7.0);
+        flat * shoaling(2.0, 0.8, depth(x), 9.81)
+    };
+    let t: Vec<f64> = (0..16000).map(|i| i as f64 * 0.005).collect();
+    let mut eta = Vec::with_capacity(t.len() * xs.len());
+    for &tt in &t {
+        for &x in &xs {
+            eta.push(0.5 * height(x) * (2.0 * std::f64::consts::PI * (tt / 2.0 - x / 4.85)).sin());
+        }
+    }
+    let mut nc = netcdf::create(an.join("wave_gauges.nc")).unwrap();
+    nc.add_dimension("time", t.len()).unwrap();
+    nc.add_dimension("station", xs.len()).unwrap();
+    nc.add_variable::<f64>("time", &["time"])
+        .unwrap()
+        .put_values(&t, ..)
+        .unwrap();
+    nc.add_variable::<f64>("x", &["station"])
+        .unwrap()
+        .put_values(&xs, ..)
+        .unwrap();
+    nc.add_variable::<f64>("eta", &["time", "station"])
+        .unwrap()
+        .put_values(&eta, ..)
+        .unwrap();
+    drop(nc);
+    std::fs::write(
+        an.join("summary.json"),
+        r#"{"breaking": {"x_break": 14.55, "z_break": 0.0, "t_break": 30.0}}"#,
+    )
+    .unwrap();
+    let rep = sphflume::analysis::flume_report::build(dir.path()).unwrap();
+    // (a) the gauges at 3, 3.5, 4 m: H = 0.1 (1 − 0.02·(x − 1)/7), mean 0.09943; T = 2 s.
+    let [h, p, _, ep] = rep.paddle.unwrap();
+    assert!((h - 0.099429).abs() < 2e-4, "{h}");
+    assert!(ep.abs() < 1e-3, "{p}");
+    // (b) the 2 % loss over 1–7 m... measured over the flat gauges 1–8 m: 2 %.
+    assert!(
+        (rep.flat_loss.unwrap() - 0.02).abs() < 2e-3,
+        "{:?}",
+        rep.flat_loss
+    );
+    // (c) the slope follows shoaling (sampling at T/400: heights within 0.1 %).
+    assert!(rep.shoaling.len() >= 4);
+    for [x, _, h, hs] in &rep.shoaling {
+        assert!((h / hs - 1.0).abs() < 2e-3, "x = {x}: {h} vs {hs}");
+    }
+    // (d) break point 14.55 m: depth 0.145 m, H_b at the 14.5 m gauge, ξ = 0.1/√(H_b/L0).
+    let (xb, db, hb, xi, kind) = rep.breaker.clone().unwrap();
+    assert_eq!(xb, 14.55);
+    assert!((db - 0.145).abs() < 1e-9, "{db}");
+    assert!((hb - height(14.5)).abs() < 2e-3 * hb);
+    let l0 = 9.81 * 4.0 / (2.0 * std::f64::consts::PI);
+    assert!((xi - 0.1 / (hb / l0).sqrt()).abs() < 1e-3 * xi);
+    assert_eq!(kind, "plunging");
+    let md = sphflume::analysis::flume_report::write(dir.path(), &[]).unwrap();
+    let text = std::fs::read_to_string(md).unwrap();
+    assert!(text.contains("(a) Waves") && text.contains("pass"));
+    assert!(dir.path().join("report_waves.nc").exists());
+}
