@@ -77,7 +77,7 @@ impl Ghosts {
                         }
                     }
                     for (ci, corner) in walls.corners.iter().enumerate() {
-                        let off = st.kin[walls.segments[corner.seg_in].wall].displacement;
+                        let off = st.kin[corner.moves_with].displacement;
                         let v = add(corner.vertex, off);
                         let r = sub(x, v);
                         if dot(r, r) < radius * radius {
@@ -143,7 +143,7 @@ impl Ghosts {
                 let (wall, normal) = if xf < nseg {
                     (walls.segments[xf].wall, Some(walls.segments[xf].normal))
                 } else {
-                    (walls.segments[walls.corners[xf - nseg].seg_in].wall, None)
+                    (walls.corners[xf - nseg].moves_with, None)
                 };
                 let kin = &st.kin[wall];
                 let rel = sub(fluid.vel[i], kin.velocity);

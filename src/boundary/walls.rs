@@ -35,6 +35,8 @@ pub struct Corner {
     pub seg_in: usize,
     /// Outgoing segment.
     pub seg_out: usize,
+    /// The wall whose motion the vertex follows (a paddle crossing a fixed bed: the paddle).
+    pub moves_with: usize,
 }
 
 /// All walls of a scene.
@@ -55,6 +57,57 @@ pub struct WallState {
     pub t: Real,
     /// Per wall.
     pub kin: Vec<Kinematics>,
+}
+
+/// Concave corners where segments of two different walls cross (a paddle reaching below the
+/// bed): the fluid wedge is left of the segment arriving at the crossing and left of the one
+/// leaving it, and the quadrant behind both is filled by point reflection as at a polyline
+/// corner. The vertex follows the moving wall of the two (a piston sliding along the bed).
+fn crossings(segments: &[Segment], walls: &[Wall]) -> Vec<Corner> {
+    let mut out = Vec::new();
+    for i in 0..segments.len() {
+        for j in i + 1..segments.len() {
+            let (s1, s2) = (&segments[i], &segments[j]);
+            if s1.wall == s2.wall {
+                continue;
+            }
+            let (d1, d2) = (sub(s1.b, s1.a), sub(s2.b, s2.a));
+            let det = cross(d1, d2);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            let r = sub(s2.a, s1.a);
+            let (u1, u2) = (cross(r, d2) / det, cross(r, d1) / det);
+            let tol = 1e-9;
+            if !((-tol..=1.0 + tol).contains(&u1) && (-tol..=1.0 + tol).contains(&u2)) {
+                continue;
+            }
+            let vertex = add(s1.a, scale(d1, u1));
+            let ((seg_in, u_in), (seg_out, u_out)) = if cross(s1.tangent, s2.tangent) > 0.0 {
+                ((i, u1), (j, u2))
+            } else {
+                ((j, u2), (i, u1))
+            };
+            // The incoming segment must arrive at the vertex and the outgoing one leave it;
+            // otherwise (two walls meeting end to end in a convex turn) there is no wedge to fill.
+            if u_in < tol || u_out > 1.0 - tol {
+                continue;
+            }
+            let moving = |s: usize| walls[segments[s].wall].motion.is_some();
+            let moves_with = if moving(seg_out) && !moving(seg_in) {
+                segments[seg_out].wall
+            } else {
+                segments[seg_in].wall
+            };
+            out.push(Corner {
+                vertex,
+                seg_in,
+                seg_out,
+                moves_with,
+            });
+        }
+    }
+    out
 }
 
 impl WallSet {
@@ -90,6 +143,7 @@ impl WallSet {
                         vertex: segments[q].a,
                         seg_in: p,
                         seg_out: q,
+                        moves_with: wi,
                     });
                 } else if turn < -1e-12 {
                     // Convex: split the overlapping ghost zones along the bisector u of the solid angle.
@@ -104,6 +158,7 @@ impl WallSet {
                 }
             }
         }
+        corners.extend(crossings(&segments, walls));
         Self {
             segments,
             corners,

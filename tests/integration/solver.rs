@@ -250,3 +250,54 @@ fn test_beach_toe_corner_ghosts_fill_the_gap() {
         "the toe and tank corners produced point-reflected ghosts"
     );
 }
+
+#[test]
+fn test_ghosts_fill_the_corner_where_two_walls_cross() {
+    // The flume's paddle reaches below the bed, and the bed runs on behind the paddle: two
+    // walls that cross. Point-reflected ghosts at the crossing fill the quadrant behind both,
+    // so particles near it have the interior lattice sum 1.005142341 (h/Σ = 1.5, computed
+    // table) to round-off, as at a polyline corner; without them the sum there drops.
+    let text = DAM.replace(
+        "points = [[0.0, 4.0], [0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]",
+        "points = [[-0.3, 0.0], [4.0, 0.0], [4.0, 4.0]]\n[[walls]]\nname = \"paddle\"\npoints = [[0.0, 4.0], [0.0, -0.05]]",
+    );
+    let r = scene(
+        &text,
+        &[
+            "fluid.blocks.0.hydrostatic=false",
+            "fluid.gravity=[0.0, 0.0]",
+            "fluid.expected_velocity=1.0",
+        ],
+    );
+    let mut sim = Simulation::new(&r);
+    assert_eq!(
+        sim.walls.corners.len(),
+        2,
+        "the far-wall corner and the crossing"
+    );
+    sim.compute_rates();
+    let two_h = 2.0 * sim.set.h;
+    let near: Vec<usize> = (0..sim.fluid.len())
+        .filter(|&i| {
+            let q = sim.fluid.pos[i];
+            q[0] < two_h && q[1] < two_h
+        })
+        .collect();
+    assert!(near.len() >= 4);
+    for &i in &near {
+        let s0 = shepard(&sim, i);
+        assert!(
+            (s0 - 1.005142341).abs() < 1e-8,
+            "{:?}: S0 = {s0}",
+            sim.fluid.pos[i]
+        );
+    }
+    // Without the crossing corner the particle nearest the crossing misses its diagonal ghosts.
+    sim.walls.corners.retain(|c| c.vertex != [0.0, 0.0]);
+    sim.compute_rates();
+    let worst = near
+        .iter()
+        .map(|&i| shepard(&sim, i))
+        .fold(f64::MAX, f64::min);
+    assert!(worst < 1.0, "{worst}");
+}
