@@ -178,6 +178,10 @@ pub(crate) fn describe(text: &str, e: &toml::de::Error) -> String {
         }
     }
     let line = text.lines().nth(line_no).unwrap_or("");
+    if line.trim_start().starts_with('[') {
+        // A table header: the message and its excerpt say all there is.
+        return msg;
+    }
     let key = line
         .split_once('=')
         .map(|(k, _)| k.trim().trim_matches('"'))

@@ -104,7 +104,10 @@ fn open_sides(s: &Scene, c: &mut Checker) {
             if let Some(p) = pts.iter().filter(|p| edge(p)).find(|&&p| !hits(p, dir)) {
                 c.push(
                     &format!("fluid.blocks[{k}]"),
-                    format!("fluid at ({:.4}, {:.4}) m with no wall {name}", p[0], p[1]),
+                    format!(
+                        "fluid at ({:.4}, {:.4}) m with no wall {name}, towards ({:.2}, {:.2})",
+                        p[0], p[1], dir[0], dir[1]
+                    ),
                     "walls that close the fluid below and at the sides ([[walls]] polylines, fluid on their left)",
                 );
                 break;

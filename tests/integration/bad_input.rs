@@ -403,7 +403,12 @@ fn test_every_bad_input_exits_2_with_a_clear_message_and_loses_nothing() {
             "{:<44} exit {:?}: {}",
             case.name,
             res.status.code(),
-            err.lines().next().unwrap_or("")
+            // The message without log lines, on one line (what the closing note quotes).
+            err.lines()
+                .filter(|l| !l.contains(" INFO ") && !l.trim().is_empty())
+                .map(str::trim)
+                .collect::<Vec<_>>()
+                .join(" ")
         );
         if res.status.code() != Some(2) || !missing.is_empty() || before != after {
             failures.push(format!(
