@@ -40,6 +40,36 @@ fn test_every_pipeline_runs_one_step_and_writes_its_outputs() {
 }
 
 #[test]
+fn test_flume_pipelines_run_one_step() {
+    // The wave-flume scenes (no HDF5 snapshots, online analysis): set up, step, close.
+    for scene in [
+        "pipelines/plunging_breaker.toml",
+        "pipelines/quickstart.toml",
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = sphflume()
+            .args(["-q", "run", scene, "--out"])
+            .arg(dir.path())
+            .args(["--set", "time.max_steps=1", "--set", "fluid.spacing=0.08"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{scene}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        for f in [
+            "resolved.toml",
+            "diagnostics.csv",
+            "run.json",
+            "analysis/wave_gauges.nc",
+        ] {
+            assert!(dir.path().join(f).exists(), "{scene}: {f} missing");
+        }
+    }
+}
+
+#[test]
 fn test_bad_scene_exits_2_naming_file_field_and_range() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bad.toml");
