@@ -5,30 +5,42 @@ fn sphflume() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sphflume"))
 }
 
+/// Run `scene` for one step with `sets`, check that `files` exist, return the directory.
+fn one_step(scene: &str, sets: &[&str], files: &[&str]) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cmd = sphflume();
+    cmd.args(["-q", "run", scene, "--out"])
+        .arg(dir.path())
+        .args(["--set", "time.max_steps=1"]);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{scene}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in files {
+        assert!(dir.path().join(f).exists(), "{scene}: {f} missing");
+    }
+    dir
+}
+
 #[test]
 fn test_every_pipeline_runs_one_step_and_writes_its_outputs() {
     for scene in ["pipelines/dam_break.toml", "pipelines/still_water.toml"] {
-        let dir = tempfile::tempdir().unwrap();
-        let out = sphflume()
-            .args(["-q", "run", scene, "--out"])
-            .arg(dir.path())
-            .args(["--set", "time.max_steps=1"])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{scene}: {}",
-            String::from_utf8_lossy(&out.stderr)
+        let dir = one_step(
+            scene,
+            &[],
+            &[
+                "resolved.toml",
+                "particles.h5",
+                "particles.pvd",
+                "diagnostics.csv",
+                "vtk/frame_000000.vtu",
+            ],
         );
-        for f in [
-            "resolved.toml",
-            "particles.h5",
-            "particles.pvd",
-            "diagnostics.csv",
-            "vtk/frame_000000.vtu",
-        ] {
-            assert!(dir.path().join(f).exists(), "{scene}: {f} missing");
-        }
         let diag = std::fs::read_to_string(dir.path().join("diagnostics.csv")).unwrap();
         assert_eq!(
             diag.lines().count(),
@@ -46,26 +58,16 @@ fn test_flume_pipelines_run_one_step() {
         "pipelines/plunging_breaker.toml",
         "pipelines/quickstart.toml",
     ] {
-        let dir = tempfile::tempdir().unwrap();
-        let out = sphflume()
-            .args(["-q", "run", scene, "--out"])
-            .arg(dir.path())
-            .args(["--set", "time.max_steps=1", "--set", "fluid.spacing=0.08"])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{scene}: {}",
-            String::from_utf8_lossy(&out.stderr)
+        one_step(
+            scene,
+            &["fluid.spacing=0.08"],
+            &[
+                "resolved.toml",
+                "diagnostics.csv",
+                "run.json",
+                "analysis/wave_gauges.nc",
+            ],
         );
-        for f in [
-            "resolved.toml",
-            "diagnostics.csv",
-            "run.json",
-            "analysis/wave_gauges.nc",
-        ] {
-            assert!(dir.path().join(f).exists(), "{scene}: {f} missing");
-        }
     }
 }
 

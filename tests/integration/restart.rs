@@ -93,6 +93,7 @@ pub fn assert_same_outputs(a: &Path, b: &Path) {
                     "wall_seconds",
                     "particle_steps_per_second",
                     "steps",
+                    "threads",
                 ] {
                     o.remove(k);
                 }
@@ -211,14 +212,10 @@ fn test_stopped_and_resumed_run_is_bitwise_identical() {
     assert_same_outputs(&a, &b);
 }
 
-#[test]
-fn test_leapfrog_rates_survive_a_restart() {
-    // The leapfrog reuses the last step's half-drift rates: they are part of the state.
-    let sets: Vec<&str> = SETS
-        .iter()
-        .copied()
-        .chain(["time.integrator=leapfrog", "time.end=0.1"])
-        .collect();
+/// Run the analysis dam break with `extra` overrides to the end in `a`, and stopped at a
+/// third of its steps then resumed in `b`; both must hold the same bits.
+fn assert_restart_is_exact(extra: &[&str]) -> job::Outcome {
+    let sets: Vec<&str> = SETS.iter().copied().chain(extra.iter().copied()).collect();
     let base = tempfile::tempdir().unwrap();
     let (a, b) = (base.path().join("a"), base.path().join("b"));
     let full = run_to_end(&a, &sets);
@@ -248,49 +245,23 @@ fn test_leapfrog_rates_survive_a_restart() {
     let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
     assert_eq!(second.sim.fluid, full.sim.fluid);
     assert_same_outputs(&a, &b);
+    full
+}
+
+#[test]
+fn test_leapfrog_rates_survive_a_restart() {
+    // The leapfrog reuses the last step's half-drift rates: they are part of the state.
+    assert_restart_is_exact(&["time.integrator=leapfrog", "time.end=0.1"]);
 }
 
 #[test]
 fn test_turbulence_fields_survive_a_restart() {
     // k and ε are state: a restart of a dam break with k-ε on must continue them exactly.
-    let sets: Vec<&str> = SETS
-        .iter()
-        .copied()
-        .chain([
-            "physics.turbulence={ model = \"k-epsilon\", k0 = 1e-4, eps0 = 1e-4 }",
-            "time.end=0.1",
-        ])
-        .collect();
-    let base = tempfile::tempdir().unwrap();
-    let (a, b) = (base.path().join("a"), base.path().join("b"));
-    let full = run_to_end(&a, &sets);
+    let full = assert_restart_is_exact(&[
+        "physics.turbulence={ model = \"k-epsilon\", k0 = 1e-4, eps0 = 1e-4 }",
+        "time.end=0.1",
+    ]);
     assert!(full.sim.fluid.turb.is_some());
-    let stop = AtomicBool::new(false);
-    let stop_at = full.summary.steps / 2;
-    let text = format!("{DAM}\n{ANALYSIS}");
-    let opts = Options {
-        out: b.clone(),
-        checkpoint_every: None,
-        stop: Some(&stop),
-    };
-    job::run(
-        Start::Fresh(Box::new(scene(&text, &sets))),
-        &opts,
-        &mut |s: &Simulation| {
-            if s.step == stop_at {
-                stop.store(true, Ordering::SeqCst);
-            }
-        },
-    )
-    .unwrap();
-    let opts = Options {
-        out: b.clone(),
-        checkpoint_every: None,
-        stop: None,
-    };
-    let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
-    assert_eq!(second.sim.fluid, full.sim.fluid);
-    assert_same_outputs(&a, &b);
 }
 
 #[test]
@@ -402,9 +373,29 @@ fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
     }
 }
 
+/// Start `cmd`, wait until it has written `frames` diagnostics rows into `dir`, send it
+/// `signal` and wait for it.
+fn interrupt(
+    mut cmd: std::process::Command,
+    signal: &str,
+    dir: &Path,
+    frames: usize,
+) -> std::process::Output {
+    let child = cmd.stderr(std::process::Stdio::piped()).spawn().unwrap();
+    wait_for("frames", || {
+        rows(&dir.join("diagnostics.part.csv")) >= frames
+    });
+    let st = std::process::Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    child.wait_with_output().unwrap()
+}
+
 #[test]
 fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
-    use std::process::{Command, Stdio};
+    use std::process::Command;
     let base = tempfile::tempdir().unwrap();
     let scene_path = base.path().join("dam_analysis.toml");
     std::fs::write(&scene_path, format!("{DAM}\n{ANALYSIS}")).unwrap();
@@ -426,6 +417,20 @@ fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
     };
     let reference = base.path().join("ref");
     assert!(cmd(&reference).status().unwrap().success());
+    // Resume `dir` to the end and compare it with the reference, bit for bit.
+    let resume_and_compare = |dir: &Path| {
+        let out = Command::new(bin)
+            .args(["-q", "run", "--resume"])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_same_outputs(&reference, dir);
+    };
     // Determinism: one thread gives the same bits as two (particles, frames, analysis).
     let one = base.path().join("one");
     assert!(cmd(&one)
@@ -437,40 +442,17 @@ fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
 
     // SIGINT: the step finishes, a checkpoint is written, every file is closed and renamed.
     let int = base.path().join("sigint");
-    let child = cmd(&int).stderr(Stdio::piped()).spawn().unwrap();
-    wait_for("frames", || rows(&int.join("diagnostics.part.csv")) >= 5);
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let out = child.wait_with_output().unwrap();
+    let out = interrupt(cmd(&int), "-INT", &int, 5);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("--resume"), "{err}");
     let files = assert_all_files_open(&int, false);
     assert!(files > 20, "{files} files");
-    let out = Command::new(bin)
-        .args(["-q", "run", "--resume"])
-        .arg(&int)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_same_outputs(&reference, &int);
+    resume_and_compare(&int);
 
     // SIGTERM (what a batch scheduler sends) behaves as SIGINT.
     let term = base.path().join("sigterm");
-    let child = cmd(&term).stderr(Stdio::piped()).spawn().unwrap();
-    wait_for("frames", || rows(&term.join("diagnostics.part.csv")) >= 8);
-    Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = interrupt(cmd(&term), "-TERM", &term, 8);
     assert_eq!(
         out.status.code(),
         Some(130),
@@ -478,17 +460,7 @@ fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_all_files_open(&term, false);
-    let out = Command::new(bin)
-        .args(["-q", "run", "--resume"])
-        .arg(&term)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_same_outputs(&reference, &term);
+    resume_and_compare(&term);
 
     // SIGKILL after a periodic checkpoint and a few more frames: nothing under a final name
     // is truncated, and the resumed run drops the frames written after the checkpoint.
@@ -505,15 +477,5 @@ fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
     child.kill().unwrap();
     assert!(!child.wait().unwrap().success());
     assert_all_files_open(&kill, true);
-    let out = Command::new(bin)
-        .args(["-q", "run", "--resume"])
-        .arg(&kill)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_same_outputs(&reference, &kill);
+    resume_and_compare(&kill);
 }

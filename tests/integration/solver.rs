@@ -116,6 +116,18 @@ fn shepard(sim: &Simulation, i: usize) -> Real {
         .sum()
 }
 
+/// `text` with the fluid at rest and uniform (no gravity, p0): lattice sums are then exact.
+fn at_rest(text: &str) -> sphflume::scene::Resolved {
+    scene(
+        text,
+        &[
+            "fluid.blocks.0.hydrostatic=false",
+            "fluid.gravity=[0.0, 0.0]",
+            "fluid.expected_velocity=1.0",
+        ],
+    )
+}
+
 #[test]
 fn test_ghosts_complete_the_lattice_at_rotated_walls_and_corners() {
     // A fluid lattice in a tank and the same configuration rotated by 30°: mirror ghosts plus
@@ -123,14 +135,7 @@ fn test_ghosts_complete_the_lattice_at_rotated_walls_and_corners() {
     // 2h of the walls (also in the corners) has S0 = the interior lattice sum, 1.005142341 at
     // h/Σ = 1.5 (computed table), to round-off.
     for angle_deg in [0.0_f64, 30.0] {
-        let r = scene(
-            DAM,
-            &[
-                "fluid.blocks.0.hydrostatic=false",
-                "fluid.gravity=[0.0, 0.0]",
-                "fluid.expected_velocity=1.0",
-            ],
-        );
+        let r = at_rest(DAM);
         let mut sim = Simulation::new(&r);
         let (s, c) = angle_deg.to_radians().sin_cos();
         let rot = |p: [Real; 2]| [c * p[0] - s * p[1], s * p[0] + c * p[1]];
@@ -183,14 +188,7 @@ fn test_beach_toe_corner_ghosts_fill_the_gap() {
             "points = [[0.0, 4.0], [0.0, 0.0], [2.0, 0.0], [4.0, 0.2], [4.0, 4.0]]",
         )
         .replace("max = [1.0, 2.0]", "max = [1.9, 0.5]");
-    let r = scene(
-        &text,
-        &[
-            "fluid.blocks.0.hydrostatic=false",
-            "fluid.gravity=[0.0, 0.0]",
-            "fluid.expected_velocity=1.0",
-        ],
-    );
+    let r = at_rest(&text);
     let mut sim = Simulation::new(&r);
     let sp = r.scene.fluid.spacing;
     for ix in 38..78 {
@@ -261,14 +259,7 @@ fn test_ghosts_fill_the_corner_where_two_walls_cross() {
         "points = [[0.0, 4.0], [0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]",
         "points = [[-0.3, 0.0], [4.0, 0.0], [4.0, 4.0]]\n[[walls]]\nname = \"paddle\"\npoints = [[0.0, 4.0], [0.0, -0.05]]",
     );
-    let r = scene(
-        &text,
-        &[
-            "fluid.blocks.0.hydrostatic=false",
-            "fluid.gravity=[0.0, 0.0]",
-            "fluid.expected_velocity=1.0",
-        ],
-    );
+    let r = at_rest(&text);
     let mut sim = Simulation::new(&r);
     assert_eq!(
         sim.walls.corners.len(),
