@@ -293,8 +293,11 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
             .ok()
             .and_then(|s| serde_json::from_str(&s).ok())
             .unwrap_or_default();
+        // One build per run (it reads the run's NetCDF); this run's report is already built.
+        let other = if d == dir { None } else { build(&d).ok() };
+        let r = if d == dir { Some(&rep) } else { other.as_ref() };
         let crest = |x: Real| {
-            build(&d).ok().and_then(|r| {
+            r.and_then(|r| {
                 r.gauges
                     .iter()
                     .find(|(gx, _)| (gx - x).abs() < 1e-6)
