@@ -3,6 +3,8 @@
 //! The scene builds a [`PhysicsSet`] once; the solver matches on it once per pass and calls
 //! a loop monomorphised on the chosen terms, so a term that is off costs nothing per pair.
 
+pub mod damping;
+pub mod diffusion;
 pub mod eos;
 pub mod shifting;
 pub mod smoothing;
@@ -38,6 +40,10 @@ pub struct PhysicsSet {
     pub turbulence: Option<turbulence::KEpsilon>,
     /// Particle shifting; `None`: off.
     pub shifting: Option<shifting::Shifting>,
+    /// δ-SPH density diffusion; `None`: off (the paper's scheme).
+    pub diffusion: Option<diffusion::DeltaSph>,
+    /// Damping zones (empty: none).
+    pub damping: Vec<damping::DampingZone>,
 }
 
 impl PhysicsSet {
@@ -84,6 +90,21 @@ impl PhysicsSet {
                 coefficient: sh.coefficient,
                 min_kernel_sum: sh.min_kernel_sum,
                 w_ref: crate::with_kernel!(AnyKernel::new(s.physics.kernel, h), k => k.w(s.fluid.spacing)),
+            }),
+            damping: s
+                .physics
+                .damping
+                .iter()
+                .map(|z| damping::DampingZone::new(z.start, z.end, z.rate))
+                .collect(),
+            diffusion: s.physics.density_diffusion.as_ref().map(|d| {
+                diffusion::DeltaSph::new(
+                    d.delta,
+                    h,
+                    s.fluid.sound_speed,
+                    s.fluid.rho0,
+                    s.fluid.gravity,
+                )
             }),
         }
     }

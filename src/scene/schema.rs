@@ -214,6 +214,40 @@ pub struct Physics {
     /// Particle shifting (Lind et al. 2012). Absent: off (the paper's scheme).
     #[serde(default)]
     pub shifting: Option<Shifting>,
+    /// δ-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019). Absent:
+    /// off (the paper's scheme, which smooths the pressure instead).
+    #[serde(default)]
+    pub density_diffusion: Option<DensityDiffusion>,
+    /// Damping zones (sponge layers) that absorb waves. Default none.
+    #[serde(default)]
+    pub damping: Vec<DampingZone>,
+}
+
+/// `physics.damping[]`: v ← v exp(−rate s² Δt), s from 0 at `start` to 1 at `end` along
+/// their join (see `physics::damping`).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DampingZone {
+    /// Where damping begins (m).
+    pub start: Vec2,
+    /// Where it reaches `rate` (m); the zone goes on beyond.
+    pub end: Vec2,
+    /// Relaxation rate β at `end` (1/s), > 0.
+    pub rate: Real,
+}
+
+/// `physics.density_diffusion`: Dρ/Dt += δ h c0 Σ ψ_ij x_ji·∇W/|x|² V_j
+/// (see `physics::diffusion`).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusion {
+    /// δ, 0–1. Default 0.1 (Molteni & Colagrossi; DualSPHysics).
+    #[serde(default = "default_delta")]
+    pub delta: Real,
+}
+
+fn default_delta() -> Real {
+    0.1
 }
 
 /// `physics.shifting`: δr = −A h |v| Δt ∇C after each step (see `physics::shifting`).
@@ -246,6 +280,8 @@ impl Default for Physics {
             viscosity: None,
             turbulence: None,
             shifting: None,
+            density_diffusion: None,
+            damping: Vec::new(),
         }
     }
 }

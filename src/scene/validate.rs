@@ -252,6 +252,25 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
             "0.5 to 1",
         );
     }
+    if let Some(d) = &s.physics.density_diffusion {
+        c.range(
+            "physics.density_diffusion.delta",
+            d.delta,
+            0.0,
+            1.0,
+            "0 to 1 (0.1 in Molteni & Colagrossi 2009 and DualSPHysics)",
+        );
+    }
+    for (i, z) in s.physics.damping.iter().enumerate() {
+        c.positive(&format!("physics.damping[{i}].rate"), z.rate);
+        if z.start == z.end {
+            c.push(
+                &format!("physics.damping[{i}].end"),
+                format!("{:?}", z.end),
+                "a point other than start",
+            );
+        }
+    }
     if let Some(init) = &f.initial {
         for (k, v, allowed) in init.problems() {
             c.push(&format!("fluid.initial.{k}"), v, &allowed);

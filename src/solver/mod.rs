@@ -14,6 +14,7 @@ use crate::boundary::{Ghosts, WallSet, WallState};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, NeighbourList};
 use crate::particles::FluidParticles;
+use crate::physics::diffusion::{DensityTerm, NoDiffusion};
 use crate::physics::viscosity::{Eddy, Inviscid, ViscosityModel};
 use crate::physics::PhysicsSet;
 use crate::real::{add, dot, norm, scale, Real, Vec2};
@@ -236,9 +237,22 @@ impl Simulation {
         });
     }
 
-    /// Kinematics pass (correction, continuity, XSPH) with the flags set at compile time.
+    /// Kinematics pass (correction, continuity, XSPH, density diffusion) with the flags set
+    /// at compile time.
     fn kinematics<K: Kernel, const NEW_L: bool, const RATES: bool>(&mut self, k: &K) {
-        let min_eigenvalue = self.set.renorm_min_eig.unwrap_or(0.0);
+        match self.set.diffusion {
+            Some(d) => self.kinematics_with::<K, _, NEW_L, RATES>(k, &d),
+            None => self.kinematics_with::<K, _, NEW_L, RATES>(k, &NoDiffusion),
+        }
+        self.counters.pair_visits += self.nbrs.num_pairs() as u64;
+    }
+
+    fn kinematics_with<K: Kernel, D: DensityTerm, const NEW_L: bool, const RATES: bool>(
+        &mut self,
+        k: &K,
+        d: &D,
+    ) {
+        let min_eig = self.set.renorm_min_eig.unwrap_or(0.0);
         let phi = self.set.xsph_phi.unwrap_or(0.0);
         let (renorm, xsph) = (
             self.set.renorm_min_eig.is_some(),
@@ -246,36 +260,19 @@ impl Simulation {
         );
         let (nbrs, ws) = (&self.nbrs, &mut self.ws);
         self.counters.timed(3, || match (renorm, xsph) {
-            (true, true) => passes::kinematics_pass::<K, true, NEW_L, RATES, true>(
-                k,
-                nbrs,
-                ws,
-                min_eigenvalue,
-                phi,
+            (true, true) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, true>(
+                k, d, nbrs, ws, min_eig, phi,
             ),
-            (true, false) => passes::kinematics_pass::<K, true, NEW_L, RATES, false>(
-                k,
-                nbrs,
-                ws,
-                min_eigenvalue,
-                phi,
+            (true, false) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, false>(
+                k, d, nbrs, ws, min_eig, phi,
             ),
-            (false, true) => passes::kinematics_pass::<K, false, NEW_L, RATES, true>(
-                k,
-                nbrs,
-                ws,
-                min_eigenvalue,
-                phi,
+            (false, true) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, true>(
+                k, d, nbrs, ws, min_eig, phi,
             ),
-            (false, false) => passes::kinematics_pass::<K, false, NEW_L, RATES, false>(
-                k,
-                nbrs,
-                ws,
-                min_eigenvalue,
-                phi,
+            (false, false) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, false>(
+                k, d, nbrs, ws, min_eig, phi,
             ),
         });
-        self.counters.pair_visits += self.nbrs.num_pairs() as u64;
     }
 
     fn forces(&mut self) {
@@ -394,6 +391,7 @@ impl Simulation {
                     .for_each(|(v, a)| *v = add(*v, scale(*a, dt)));
             });
         }
+        self.damp(dt);
         self.counters.timed(0, || {
             self.ghosts.update_state(
                 &self.walls,
@@ -451,6 +449,25 @@ impl Simulation {
             .sum();
         self.penetrations += corrected;
         (self.shift_grad, self.shift_sum) = (grad, sum);
+    }
+
+    /// Damping zones (none unless the scene lists them): relax velocities after the kick, at
+    /// the midpoint positions the kick used.
+    fn damp(&mut self, dt: Real) {
+        if self.set.damping.is_empty() {
+            return;
+        }
+        let (zones, pos) = (&self.set.damping, &self.ws.pos);
+        self.counters.timed(6, || {
+            self.fluid
+                .vel
+                .par_iter_mut()
+                .zip(pos.par_iter())
+                .for_each(|(v, x)| {
+                    let f: Real = zones.iter().map(|z| z.factor(*x, dt)).product();
+                    *v = scale(*v, f);
+                });
+        });
     }
 
     /// k and ε over the step with the midpoint rates of the force pass.

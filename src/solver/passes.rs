@@ -5,6 +5,7 @@ use crate::boundary::Ghosts;
 use crate::kernel::Kernel;
 use crate::neighbours::{NeighbourList, CHUNK};
 use crate::particles::FluidParticles;
+use crate::physics::diffusion::DensityTerm;
 use crate::physics::smoothing::PressureSmoothing;
 use crate::physics::turbulence::KEpsilon;
 use crate::physics::viscosity::{Pair, ViscousTerm};
@@ -128,15 +129,20 @@ impl Workspace {
 ///   of B's symmetric part is below `min_eig`);
 /// - Dρ_i/Dt = Σ_j m_j (v_i − v_j)·L_i∇ᵢWᵢⱼ, accumulated as the tensor
 ///   M = Σ_j m_j (v_i − v_j) ⊗ ∇ᵢWᵢⱼ and contracted with L once per particle;
-/// - v^X_i = (1 − φ) v_i + φ Σ_j V_j v_j W_ij / Σ_j V_j W_ij (self included).
+/// - v^X_i = (1 − φ) v_i + φ Σ_j V_j v_j W_ij / Σ_j V_j W_ij (self included);
+/// - plus the density-diffusion term `diff` (outside the renormalisation: it is a
+///   Laplacian, and first-order consistency of its gradient is not what it needs).
+#[allow(clippy::too_many_arguments)]
 pub fn kinematics_pass<
     K: Kernel,
+    D: DensityTerm,
     const RENORM: bool,
     const NEW_L: bool,
     const RATES: bool,
     const XSPH: bool,
 >(
     kernel: &K,
+    diff: &D,
     nbrs: &NeighbourList,
     ws: &mut Workspace,
     min_eig: Real,
@@ -146,6 +152,7 @@ pub fn kinematics_pass<
     let Workspace {
         pos,
         vel_cont,
+        rho,
         mass,
         vol,
         corr,
@@ -154,7 +161,7 @@ pub fn kinematics_pass<
         n_uncorrected,
         ..
     } = ws;
-    let (pos, vel, mass, vol) = (&pos[..], &vel_cont[..], &mass[..], &vol[..]);
+    let (pos, vel, rho, mass, vol) = (&pos[..], &vel_cont[..], &rho[..], &mass[..], &vol[..]);
     let uncorrected: usize = corr
         .par_chunks_mut(CHUNK)
         .zip(drho.par_chunks_mut(CHUNK))
@@ -167,7 +174,7 @@ pub fn kinematics_pass<
                 let (xi, vi) = (pos[i], vel[i]);
                 let mut b = [[0.0; 2]; 2];
                 let mut m = [[0.0; 2]; 2];
-                let (mut sh, mut xs) = (0.0, [0.0; 2]);
+                let (mut sh, mut xs, mut dd) = (0.0, [0.0; 2], 0.0);
                 for k in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
                     let j = ch.j[k] as usize;
                     let x_ij = sub(xi, pos[j]);
@@ -191,6 +198,9 @@ pub fn kinematics_pass<
                             sh += vw;
                             xs = add(xs, scale(vel[j], vw));
                         }
+                        if D::ON {
+                            dd += diff.pair(rho[i], rho[j], x_ij, ch.dwr[k], vol[j]);
+                        }
                     }
                 }
                 if RENORM && NEW_L {
@@ -208,7 +218,8 @@ pub fn kinematics_pass<
                     drho[a] = l[0][0] * m[0][0]
                         + l[0][1] * m[0][1]
                         + l[1][0] * m[1][0]
-                        + l[1][1] * m[1][1];
+                        + l[1][1] * m[1][1]
+                        + dd;
                     vx[a] = if XSPH {
                         let vw = vol[i] * w0;
                         let avg = scale(add(xs, scale(vi, vw)), 1.0 / (sh + vw));

@@ -124,10 +124,10 @@ fn up_crossings(t: &[Real], eta: &[Real], t0: Real) -> Vec<Real> {
     out
 }
 
-fn run(n: Real, ctx: &Ctx) -> CaseRun {
-    let (height, period, depth, g) = (0.10, 2.0, 0.8, 9.81);
+/// One flume run at d/Σ = `n` with `extra` settings: its gauges and the solver record.
+fn gauge_run(n: Real, extra: &[String], ctx: &Ctx) -> (SurfaceGauges, super::Sim, Vec<Real>) {
+    let (period, depth, g) = (2.0, 0.8, 9.81);
     let l_lin = 2.0 * PI / wavenumber(period, depth, g);
-    let cg = group_velocity(period, depth, g);
     let xs: Vec<Real> = vec![
         l_lin,
         l_lin + 1.0,
@@ -137,52 +137,93 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         3.0 * l_lin,
     ];
     let mut gauges = SurfaceGauges::new(xs.clone(), 0.02);
+    let mut sets = vec![format!("fluid.spacing={}", depth / n)];
+    sets.extend_from_slice(extra);
     let s = ctx.simulate(
         "verification/piston_waves/scene.toml",
         SCENE,
-        &[format!("fluid.spacing={}", depth / n)],
+        &sets,
         &mut [&mut gauges],
     );
-    let mut out = CaseRun::new(n, format!("d/Σ = {n} (Σ = {} m)", depth / n)).with_sim(&s);
+    (gauges, s, xs)
+}
+
+/// Zero-up-crossing H and T errors per gauge: (label, H error, T error); NaN where a gauge
+/// saw too few waves.
+fn height_errors(gauges: &SurfaceGauges, xs: &[Real]) -> Vec<(String, Real, Real)> {
+    let (height, period, depth, g) = (0.10, 2.0, 0.8, 9.81);
+    let l_lin = 2.0 * PI / wavenumber(period, depth, g);
+    let cg = group_velocity(period, depth, g);
     let t_end = gauges.t.last().copied().unwrap_or(0.0);
-    let (mut worst_h, mut worst_t, mut mean_h): (Real, Real, Real) = (0.0, 0.0, 0.0);
-    let mut counted = 0;
-    let mut series = Vec::new();
-    for (q, &x) in xs.iter().enumerate() {
-        // After the ramp's tail (3 periods) and two more periods have passed the gauge.
-        let t0 = x / cg + 5.0 * period;
-        let label = format!("{:.2} L", x / l_lin);
-        // Periods from a 0.1 s (T/20) running mean, which removes the particle-scale jitter of
-        // the coverage level that otherwise moves the up-crossings by a few hundredths of a
-        // second; heights from the raw level (the mean would shave the crests by ~2 %).
-        let eta = running_mean(&gauges.eta[q], 2);
-        let raw = zero_up_crossing(&gauges.t, &gauges.eta[q], t0, t_end);
-        match (zero_up_crossing(&gauges.t, &eta, t0, t_end), raw) {
-            (Some(w), Some(r)) => {
-                let (eh, et) = (r.height / height - 1.0, w.period / period - 1.0);
-                out.push(&format!("H error at x = {label}"), eh, "relative");
-                out.push(&format!("T error at x = {label}"), et, "relative");
-                worst_h = if eh.abs() > worst_h.abs() {
-                    eh
-                } else {
-                    worst_h
-                };
-                worst_t = if et.abs() > worst_t.abs() {
-                    et
-                } else {
-                    worst_t
-                };
-                mean_h += eh;
-                counted += 1;
+    xs.iter()
+        .enumerate()
+        .map(|(q, &x)| {
+            // After the ramp's tail (3 periods) and two more periods have passed the gauge.
+            let t0 = x / cg + 5.0 * period;
+            let label = format!("{:.2} L", x / l_lin);
+            // Periods from a 0.1 s (T/20) running mean, which removes the particle-scale
+            // jitter of the coverage level that otherwise moves the up-crossings by a few
+            // hundredths of a second; heights from the raw level (the mean would shave the
+            // crests by ~2 %).
+            let eta = running_mean(&gauges.eta[q], 2);
+            let raw = zero_up_crossing(&gauges.t, &gauges.eta[q], t0, t_end);
+            match (zero_up_crossing(&gauges.t, &eta, t0, t_end), raw) {
+                (Some(w), Some(r)) => (label, r.height / height - 1.0, w.period / period - 1.0),
+                _ => (label, Real::NAN, Real::NAN),
             }
-            _ => {
-                out.push(&format!("H error at x = {label}"), Real::NAN, "relative");
-                worst_h = Real::NAN;
-            }
+        })
+        .collect()
+}
+
+/// The largest error by magnitude (NaN if any is NaN).
+fn worst(v: impl Iterator<Item = Real>) -> Real {
+    v.fold(0.0, |w: Real, e| {
+        if e.is_nan() || w.is_nan() {
+            Real::NAN
+        } else if e.abs() > w.abs() {
+            e
+        } else {
+            w
         }
-        if [0, 3, 5].contains(&q) {
-            series.push((
-                format!("x = {label}"),
+    })
+}
+
+fn run(n: Real, ctx: &Ctx) -> CaseRun {
+    let (period, depth, g) = (2.0, 0.8, 9.81);
+    let l_lin = 2.0 * PI / wavenumber(period, depth, g);
+    let cg = group_velocity(period, depth, g);
+    let (gauges, s, xs) = gauge_run(n, &[], ctx);
+    let mut out = CaseRun::new(n, format!("d/Σ = {n} (Σ = {} m)", depth / n)).with_sim(&s);
+    let errors = height_errors(&gauges, &xs);
+    for (label, eh, et) in &errors {
+        out.push(&format!("H error at x = {label}"), *eh, "relative");
+        out.push(&format!("T error at x = {label}"), *et, "relative");
+    }
+    out.push(
+        "WG-1 worst H error, 1L–3L",
+        worst(errors.iter().map(|e| e.1)),
+        "relative",
+    );
+    out.push(
+        "WG-1 worst T error, 1L–3L",
+        worst(errors.iter().map(|e| e.2)),
+        "relative",
+    );
+    let finite: Vec<Real> = errors
+        .iter()
+        .map(|e| e.1)
+        .filter(|e| e.is_finite())
+        .collect();
+    out.push(
+        "mean H error, 1L–3L",
+        finite.iter().sum::<Real>() / finite.len().max(1) as Real,
+        "relative",
+    );
+    let series = [0, 3, 5]
+        .iter()
+        .map(|&q| {
+            (
+                format!("x = {}", errors[q].0),
                 gauges
                     .t
                     .iter()
@@ -191,16 +232,9 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
                     .map(|(&t, &e)| (t, e))
                     .collect(),
                 false,
-            ));
-        }
-    }
-    out.push("WG-1 worst H error, 1L–3L", worst_h, "relative");
-    out.push("WG-1 worst T error, 1L–3L", worst_t, "relative");
-    out.push(
-        "mean H error, 1L–3L",
-        mean_h / counted.max(1) as Real,
-        "relative",
-    );
+            )
+        })
+        .collect();
     // Wavelength: celerity from the lag of up-crossings between x = L and L + 1 m.
     let t0 = (xs[1]) / cg + 5.0 * period;
     let (a, b) = (
@@ -233,5 +267,22 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         axes: ["t (s)".into(), "η (m)".into()],
         series,
     });
+    // The paper's h/Σ = 1.5, reported: with XSPH it loses about 2.5 % of H per wavelength at
+    // d/Σ = 10 and 20 (docs/notes.md, "Wave decay"), which h/Σ = 2 does not.
+    let (gauges, s, xs) = gauge_run(n, &["physics.hdx=1.5".to_string()], ctx);
+    out.steps += s.sim.step;
+    out.wall_seconds += s.wall;
+    out.error = out.error.or(s.result.err());
+    let errors = height_errors(&gauges, &xs);
+    out.push(
+        "h/Σ = 1.5 (the paper's): worst H error, 1L–3L",
+        worst(errors.iter().map(|e| e.1)),
+        "relative",
+    );
+    out.push(
+        "h/Σ = 1.5 (the paper's): worst T error, 1L–3L",
+        worst(errors.iter().map(|e| e.2)),
+        "relative",
+    );
     out
 }

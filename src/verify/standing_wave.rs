@@ -149,12 +149,16 @@ pub fn run_one(ppw: Real, periods: Real, nu: Real, alpha: Option<Real>, ctx: &Ct
 fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     let (length, depth, amp) = (1.0, 0.5, 0.01);
     // SW-2 with Monaghan's artificial viscosity, ν_art = α h c0/8 (VERIFICATION-NOTES §2.2):
-    // α = 0.02 gives Re = ω/(ν_art k²) ≈ 160 at 50 particles per wavelength.
-    let alpha = 0.02;
+    // α = 0.02 at 50 particles per wavelength (Re = ω/(ν_art k²) ≈ 120 at h/Σ = 2), and α ∝ 1/h
+    // beyond, so that every resolution models the same Re and the error can converge
+    // (Colagrossi et al. 2013 refine at fixed Re).
+    let alpha = 0.02 * ppw / 50.0;
     let (mut out, fv, hv, t_lin, k) = run_one(ppw, 10.0, 1e-6, Some(alpha), ctx);
     let omega = 2.0 * std::f64::consts::PI / t_lin;
     let u_peak = 2.0 * amp * omega / (k * k * length * depth);
-    let (h, c0) = (1.5 * 2.0 * length / ppw, 22.0);
+    let hdx = crate::scene::from_str("verification/standing_wave/scene.toml", SCENE, ctx.sets)
+        .map_or(2.0, |r| r.scene.physics.hdx);
+    let (h, c0) = (hdx * 2.0 * length / ppw, 22.0);
     let nu_art = alpha * h * c0 / 8.0;
     out.push("kA", k * amp, "—");
     out.push(
@@ -177,11 +181,7 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         fv.gamma / g_th - 1.0,
         "relative",
     );
-    out.push(
-        "decay rate γ (artificial viscosity α = 0.02)",
-        fv.gamma,
-        "1/s",
-    );
+    out.push("decay rate γ (artificial viscosity)", fv.gamma, "1/s");
     out.push(
         "initial mode amplitude / A − 1",
         fv.first_peak / u_peak - 1.0,
@@ -249,7 +249,7 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     };
     out.figures.push(Figure {
         stem: "mode_viscous".into(),
-        title: format!("Standing wave, artificial viscosity α = {alpha}: mode amplitude (mean u / (2Aω/(k²ℓd)))"),
+        title: format!("Standing wave, artificial viscosity α = {alpha:.3}: mode amplitude (mean u / (2Aω/(k²ℓd)))"),
         axes: ["t / T".into(), "mode amplitude".into()],
         series: vec![
             ("sphflume".into(), thin(&hv), false),

@@ -58,21 +58,27 @@ impl StillWaterTracker {
         self.n_end = f.len();
     }
 
-    /// Measured values (checks in `verification/still_water/case.toml`).
-    pub fn values(&self, out: &mut CaseRun) {
+    /// Measured values (checks in `verification/still_water/case.toml`), each metric name
+    /// behind `prefix`.
+    pub fn values(&self, out: &mut CaseRun, prefix: &str) {
         let scale = (9.81 * self.depth).sqrt();
-        out.push(
-            "bottom pressure deviation (worst frame)",
-            self.max_bottom_dev,
-            "relative",
-        );
-        out.push("max |v| / sqrt(g d)", self.max_speed / scale, "relative");
-        out.push("wall penetrations", self.penetrations as Real, "count");
-        out.push(
-            "particles lost",
-            (self.n_start - self.n_end) as Real,
-            "count",
-        );
+        let values = [
+            (
+                "bottom pressure deviation (worst frame)",
+                self.max_bottom_dev,
+                "relative",
+            ),
+            ("max |v| / sqrt(g d)", self.max_speed / scale, "relative"),
+            ("wall penetrations", self.penetrations as Real, "count"),
+            (
+                "particles lost",
+                (self.n_start - self.n_end) as Real,
+                "count",
+            ),
+        ];
+        for (name, v, unit) in values {
+            out.push(&format!("{prefix}{name}"), v, unit);
+        }
     }
 }
 
@@ -97,12 +103,13 @@ pub const CASE: CaseDef = CaseDef {
     run,
 };
 
-fn run(spacing_inv: Real, ctx: &Ctx) -> CaseRun {
-    let spacing = 1.0 / spacing_inv;
-    let sets = vec![
+/// The tank at rest with `extra` settings; the tracker and the simulation's record.
+fn run_one(spacing: Real, extra: &[&str], ctx: &Ctx) -> (StillWaterTracker, super::Sim) {
+    let mut sets = vec![
         format!("fluid.spacing={spacing}"),
         "physics.hdx=2.0".to_string(),
     ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
     let resolved =
         crate::scene::from_str("pipelines/still_water.toml", SCENE, &sets).expect("embedded scene");
     let b = &resolved.scene.fluid.blocks[0];
@@ -113,7 +120,27 @@ fn run(spacing_inv: Real, ctx: &Ctx) -> CaseRun {
         &sets,
         &mut [&mut tracker],
     );
+    (tracker, s)
+}
+
+fn run(spacing_inv: Real, ctx: &Ctx) -> CaseRun {
+    let spacing = 1.0 / spacing_inv;
+    let (tracker, s) = run_one(spacing, &[], ctx);
     let mut out = CaseRun::new(spacing_inv, format!("Σ = {spacing} m, h/Σ = 2")).with_sim(&s);
-    tracker.values(&mut out);
+    tracker.values(&mut out, "");
+    // δ-SPH instead of pressure smoothing: without its hydrostatic correction the diffusion
+    // would act on the hydrostatic density gradient and the tank would creep.
+    let (tracker, s) = run_one(
+        spacing,
+        &[
+            "physics.pressure_smoothing=false",
+            "physics.density_diffusion.delta=0.1",
+        ],
+        ctx,
+    );
+    out.steps += s.sim.step;
+    out.wall_seconds += s.wall;
+    out.error = out.error.or(s.result.err());
+    tracker.values(&mut out, "δ-SPH: ");
     out
 }
