@@ -98,12 +98,17 @@ impl CaseRun {
     /// Add the solver counts of a finished simulation.
     pub fn with_sim(mut self, s: &Sim) -> Self {
         self.particles += s.sim.fluid.len();
+        self.add_run(s);
+        self
+    }
+    /// Add the steps, wall time and any error of a further run of the same resolution (its
+    /// particles are not added: they are the same particles in another setting).
+    pub fn add_run(&mut self, s: &Sim) {
         self.steps += s.sim.step;
         self.wall_seconds += s.wall;
         if self.error.is_none() {
             self.error = s.result.clone().err();
         }
-        self
     }
 }
 

@@ -199,16 +199,7 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         out.push(&format!("H error at x = {label}"), *eh, "relative");
         out.push(&format!("T error at x = {label}"), *et, "relative");
     }
-    out.push(
-        "WG-1 worst H error, 1L–3L",
-        worst(errors.iter().map(|e| e.1)),
-        "relative",
-    );
-    out.push(
-        "WG-1 worst T error, 1L–3L",
-        worst(errors.iter().map(|e| e.2)),
-        "relative",
-    );
+    push_worst(&mut out, "WG-1 ", &errors);
     let finite: Vec<Real> = errors
         .iter()
         .map(|e| e.1)
@@ -270,19 +261,19 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     // The paper's h/Σ = 1.5, reported: with XSPH it loses about 2.5 % of H per wavelength at
     // d/Σ = 10 and 20 (docs/notes.md, "Wave decay"), which h/Σ = 2 does not.
     let (gauges, s, xs) = gauge_run(n, &["physics.hdx=1.5".to_string()], ctx);
-    out.steps += s.sim.step;
-    out.wall_seconds += s.wall;
-    out.error = out.error.or(s.result.err());
-    let errors = height_errors(&gauges, &xs);
-    out.push(
-        "h/Σ = 1.5 (the paper's): worst H error, 1L–3L",
-        worst(errors.iter().map(|e| e.1)),
-        "relative",
-    );
-    out.push(
-        "h/Σ = 1.5 (the paper's): worst T error, 1L–3L",
-        worst(errors.iter().map(|e| e.2)),
-        "relative",
+    out.add_run(&s);
+    push_worst(
+        &mut out,
+        "h/Σ = 1.5 (the paper's): ",
+        &height_errors(&gauges, &xs),
     );
     out
+}
+
+/// "{prefix}worst H error, 1L–3L" and the same for T.
+fn push_worst(out: &mut CaseRun, prefix: &str, errors: &[(String, Real, Real)]) {
+    let h = worst(errors.iter().map(|e| e.1));
+    let t = worst(errors.iter().map(|e| e.2));
+    out.push(&format!("{prefix}worst H error, 1L–3L"), h, "relative");
+    out.push(&format!("{prefix}worst T error, 1L–3L"), t, "relative");
 }

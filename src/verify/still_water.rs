@@ -138,9 +138,7 @@ fn run(spacing_inv: Real, ctx: &Ctx) -> CaseRun {
         ],
         ctx,
     );
-    out.steps += s.sim.step;
-    out.wall_seconds += s.wall;
-    out.error = out.error.or(s.result.err());
+    out.add_run(&s);
     tracker.values(&mut out, "δ-SPH: ");
     out
 }
