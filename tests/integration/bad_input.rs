@@ -135,6 +135,25 @@ fn cases(h5: &Path, scratch: &Path) -> Vec<Case> {
             expect: &["bad.toml", "physics.hdx = 1.1", "1.2 to 3.0", "h/Σ ≥ 1.2"],
         },
         Case {
+            name: "scene: δ-SPH coefficient out of range",
+            input: dam("[physics]", "[physics]\ndensity_diffusion = { delta = 2.0 }"),
+            expect: &["bad.toml", "physics.density_diffusion.delta = 2", "0 to 1"],
+        },
+        Case {
+            name: "scene: damping zone with no length and a negative rate",
+            input: dam(
+                "[physics]",
+                "[physics]\ndamping = [{ start = [1.0, 0.0], end = [1.0, 0.0], rate = -1.0 }]",
+            ),
+            expect: &[
+                "bad.toml",
+                "physics.damping[0].rate = -1",
+                "> 0",
+                "physics.damping[0].end",
+                "a point other than start",
+            ],
+        },
+        Case {
             name: "scene: c too low for the expected velocity",
             input: dam("sound_speed = 250.0", "sound_speed = 30.0"),
             expect: &["bad.toml", "fluid.sound_speed = 30", "≥ 62.6", "guard.max_mach"],
