@@ -64,7 +64,7 @@ impl DensityTerm for DeltaSph {
 mod tests {
     use super::*;
 
-    /// A hydrostatic density field ρ = ρ0 (1 + g·x... ) gives no diffusion: the correction's
+    /// A hydrostatic density field, ρ_j − ρ_i = ρ0 g·x_ji/c0², gives no diffusion: the correction's
     /// whole point (exact: the pair term is linear in ρ_j − ρ_i).
     #[test]
     fn hydrostatic_density_is_not_diffused() {
