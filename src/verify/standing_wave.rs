@@ -156,8 +156,12 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     let (mut out, fv, hv, t_lin, k) = run_one(ppw, 10.0, 1e-6, Some(alpha), ctx);
     let omega = 2.0 * std::f64::consts::PI / t_lin;
     let u_peak = 2.0 * amp * omega / (k * k * length * depth);
+    // h of the scene as run (the user may `--set physics.hdx`), for the theory's ν_art.
     let hdx = crate::scene::from_str("verification/standing_wave/scene.toml", SCENE, ctx.sets)
-        .map_or(2.0, |r| r.scene.physics.hdx);
+        .expect("embedded scenes are valid and overrides were checked by the caller")
+        .scene
+        .physics
+        .hdx;
     let (h, c0) = (hdx * 2.0 * length / ppw, 22.0);
     let nu_art = alpha * h * c0 / 8.0;
     out.push("kA", k * amp, "—");
