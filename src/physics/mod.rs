@@ -30,6 +30,8 @@ pub struct PhysicsSet {
     pub gravity: Vec2,
     /// Renormalisation threshold on the smallest eigenvalue of B; `None`: plain gradients.
     pub renorm_min_eig: Option<Real>,
+    /// Renormalise the continuity equation's gradient as well (when renormalisation is on).
+    pub renorm_continuity: bool,
     /// XSPH φ; `None`: off.
     pub xsph_phi: Option<Real>,
     /// Viscous term.
@@ -71,6 +73,7 @@ impl PhysicsSet {
             eos,
             gravity: s.fluid.gravity,
             renorm_min_eig: s.physics.renormalisation.as_ref().map(|r| r.min_eigenvalue),
+            renorm_continuity: s.physics.renormalisation.as_ref().is_some_and(|r| r.continuity),
             xsph_phi: s.physics.xsph.as_ref().map(|x| x.phi),
             viscosity,
             smoothing: s.physics.pressure_smoothing.as_ref().map(|ps| {

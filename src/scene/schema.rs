@@ -415,6 +415,13 @@ pub struct Renormalisation {
     /// surface). Allowed 0.01–0.9.
     #[serde(default = "default_min_eigenvalue")]
     pub min_eigenvalue: Real,
+    /// Renormalise the continuity equation's gradient too (the paper's "everywhere apart from
+    /// the pressure gradient"). `false` keeps the plain gradient there: Dρ/Dt is then the
+    /// time derivative of the summation density, so a particle arrangement that compacts at
+    /// the particle scale raises ρ and the pressure pushes it apart again; the renormalised
+    /// divergence is blind to that and a long flume run loses water level (docs/notes.md).
+    #[serde(default = "yes")]
+    pub continuity: bool,
 }
 
 /// `physics.xsph`

@@ -253,19 +253,20 @@ impl Simulation {
             self.set.renorm_min_eig.is_some(),
             self.set.xsph_phi.is_some(),
         );
+        let cont = self.set.renorm_continuity;
         let (nbrs, ws) = (&self.nbrs, &mut self.ws);
         self.counters.timed(3, || match (renorm, xsph) {
             (true, true) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, true>(
-                k, d, nbrs, ws, min_eig, phi,
+                k, d, nbrs, ws, min_eig, cont, phi,
             ),
             (true, false) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, false>(
-                k, d, nbrs, ws, min_eig, phi,
+                k, d, nbrs, ws, min_eig, cont, phi,
             ),
             (false, true) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, true>(
-                k, d, nbrs, ws, min_eig, phi,
+                k, d, nbrs, ws, min_eig, cont, phi,
             ),
             (false, false) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, false>(
-                k, d, nbrs, ws, min_eig, phi,
+                k, d, nbrs, ws, min_eig, cont, phi,
             ),
         });
     }

@@ -128,7 +128,8 @@ impl Workspace {
 /// - B_i = Σ_j V_j (x_j − x_i) ⊗ ∇ᵢWᵢⱼ, L_i = B_i⁻¹ (identity where the smallest eigenvalue
 ///   of B's symmetric part is below `min_eig`);
 /// - Dρ_i/Dt = Σ_j m_j (v_i − v_j)·L_i∇ᵢWᵢⱼ, accumulated as the tensor
-///   M = Σ_j m_j (v_i − v_j) ⊗ ∇ᵢWᵢⱼ and contracted with L once per particle;
+///   M = Σ_j m_j (v_i − v_j) ⊗ ∇ᵢWᵢⱼ and contracted with L once per particle (with the
+///   plain gradient, L = I, when `renorm_continuity` is false);
 /// - v^X_i = (1 − φ) v_i + φ Σ_j V_j v_j W_ij / Σ_j V_j W_ij (self included);
 /// - plus the density-diffusion term `diff` (outside the renormalisation: it is a
 ///   Laplacian, and first-order consistency of its gradient is not what it needs).
@@ -146,6 +147,7 @@ pub fn kinematics_pass<
     nbrs: &NeighbourList,
     ws: &mut Workspace,
     min_eig: Real,
+    renorm_continuity: bool,
     phi: Real,
 ) {
     let w0 = kernel.w(0.0);
@@ -214,7 +216,11 @@ pub fn kinematics_pass<
                     };
                 }
                 if RATES {
-                    let l = if RENORM { &corr[a] } else { &IDENTITY };
+                    let l = if RENORM && renorm_continuity {
+                        &corr[a]
+                    } else {
+                        &IDENTITY
+                    };
                     drho[a] = l[0][0] * m[0][0]
                         + l[0][1] * m[0][1]
                         + l[1][0] * m[1][0]

@@ -98,6 +98,75 @@ fn test_plain_continuity_is_not_exact_on_a_jittered_lattice() {
     );
 }
 
+/// Summation density Σ_j m_j W(|x_i − x_j|) of particle i at positions `pos`.
+fn summation_density(sim: &Simulation, pos: &[[f64; 2]], i: usize) -> f64 {
+    let k = WendlandC2::new(sim.set.h); // FREE_BLOCK's kernel
+    (0..pos.len())
+        .map(|j| {
+            let r = ((pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)).sqrt();
+            if r < k.support_radius() {
+                sim.ws.mass[j] * k.w(r)
+            } else {
+                0.0
+            }
+        })
+        .sum()
+}
+
+/// Largest |Dρ_i/Dt − d/dt Σ_j m_j W_ij| / max |d/dt Σ m W| over the particles, the time
+/// derivative of the summation density taken by central differences with every particle
+/// moving at its continuity velocity, on a jittered block with a velocity field that has a
+/// particle-scale part (±0.05 m/s per particle) on top of a linear one.
+fn continuity_against_summation_rate(sets: &[&str]) -> f64 {
+    let mut sim = jittered_block(0.3, sets);
+    let mut rng = Rng(0xD1B5_4A32_D192_ED03);
+    for v in sim.fluid.vel.iter_mut() {
+        v[0] += 0.05 * rng.sym();
+        v[1] += 0.05 * rng.sym();
+    }
+    sim.compute_rates();
+    let n = sim.ws.n_fluid;
+    let eps = 1e-6;
+    let moved = |sign: f64| -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|j| {
+                let (x, v) = (sim.ws.pos[j], sim.ws.vel_cont[j]);
+                [x[0] + sign * eps * v[0], x[1] + sign * eps * v[1]]
+            })
+            .collect()
+    };
+    let (ahead, behind) = (moved(1.0), moved(-1.0));
+    let rates: Vec<f64> = (0..n)
+        .map(|i| {
+            (summation_density(&sim, &ahead, i) - summation_density(&sim, &behind, i)) / (2.0 * eps)
+        })
+        .collect();
+    let scale = rates.iter().fold(0.0, |a: f64, r| a.max(r.abs()));
+    (0..n)
+        .map(|i| (sim.ws.drho[i] - rates[i]).abs() / scale)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn test_plain_continuity_is_the_rate_of_the_summation_density() {
+    // With the plain gradient, Σ_j m_j (v_i − v_j)·∇ᵢWᵢⱼ is exactly d/dt Σ_j m_j W_ij (the
+    // chain rule), so a compaction of the arrangement at the particle scale shows in ρ and
+    // in p. Tolerance 1e-6: the central difference's O(ε²) error with ε = 1e-6 s is far
+    // below it, round-off of the difference quotient (1e-16 · ρ/ε ≈ 1e-7 relative) is not.
+    let plain = continuity_against_summation_rate(&["physics.renormalisation.continuity=false"]);
+    assert!(
+        plain < 1e-6,
+        "plain continuity against d/dt Σ m W: {plain:e}"
+    );
+    // The control: the renormalised rate (the paper's) differs from it at the percent level
+    // on the same jittered field, which is what lets a long flume run compact unseen.
+    let renormalised = continuity_against_summation_rate(&[]);
+    assert!(
+        renormalised > 1e-2,
+        "renormalised continuity should differ from d/dt Σ m W: {renormalised:e}"
+    );
+}
+
 #[test]
 fn test_pressure_forces_conserve_momentum_exactly() {
     // Monaghan's symmetric pressure term is antisymmetric in (i, j): Σ_i m_i a_i = 0 to
