@@ -80,6 +80,33 @@ pub fn shoaling(period: Real, d_ref: Real, d: Real, g: Real) -> Real {
     (group_velocity(period, d_ref, g) / group_velocity(period, d, g)).sqrt()
 }
 
+/// Amplitude of the `n`-th harmonic of the frequency 2π/`period` in η(t) over `t0 ≤ t < t1`:
+/// the Fourier projection (2/N)|Σ η e^(−inωt)| over the finite samples, exact for a uniformly
+/// sampled record spanning whole periods (the window's mean then projects to zero). `NaN` when
+/// the window holds no finite sample.
+pub fn harmonic_amplitude(
+    t: &[Real],
+    eta: &[Real],
+    period: Real,
+    n: u32,
+    t0: Real,
+    t1: Real,
+) -> Real {
+    let w = 2.0 * std::f64::consts::PI * n as Real / period;
+    let (mut c, mut s, mut cnt) = (0.0, 0.0, 0usize);
+    for (&ti, &e) in t.iter().zip(eta) {
+        if ti >= t0 && ti < t1 && e.is_finite() {
+            c += e * (w * ti).cos();
+            s += e * (w * ti).sin();
+            cnt += 1;
+        }
+    }
+    if cnt == 0 {
+        return Real::NAN;
+    }
+    2.0 / cnt as Real * c.hypot(s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -111,5 +138,27 @@ mod tests {
         // Shallow water: C_g → √(g d), so H ∝ d^(−1/4) (Green's law) between two shallow depths.
         let r = shoaling(60.0, 0.2, 0.05, 9.81);
         assert!((r / 4f64.powf(0.25) - 1.0).abs() < 2e-3, "{r}");
+    }
+
+    #[test]
+    fn harmonic_amplitude_separates_the_harmonics() {
+        // η = 0.3 + 0.05 cos ωt + 0.004 sin(2ωt + 1) + 0.001 cos 3ωt over 8 whole periods.
+        let per: Real = 2.5;
+        let w = 2.0 * std::f64::consts::PI / per;
+        let t: Vec<Real> = (0..400).map(|i| i as Real * 0.05).collect();
+        let eta: Vec<Real> = t
+            .iter()
+            .map(|&t| {
+                0.3 + 0.05 * (w * t).cos()
+                    + 0.004 * (2.0 * w * t + 1.0).sin()
+                    + 0.001 * (3.0 * w * t).cos()
+            })
+            .collect();
+        for (n, a) in [(1, 0.05), (2, 0.004), (3, 0.001), (4, 0.0)] {
+            let got = harmonic_amplitude(&t, &eta, per, n, 0.0, 20.0);
+            // Uniform samples over whole periods: orthogonal to round-off.
+            assert!((got - a).abs() < 1e-12, "harmonic {n}: {got} vs {a}");
+        }
+        assert!(harmonic_amplitude(&t, &eta, per, 1, 30.0, 40.0).is_nan());
     }
 }

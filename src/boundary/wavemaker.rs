@@ -53,6 +53,25 @@ pub fn madsen_second_order_amplitude(height: Real, period: Real, depth: Real, g:
     height * height / (32.0 * depth) * (3.0 * kd.cosh() / kd.sinh().powi(3) - 2.0 / m1)
 }
 
+/// Amplitude (m) of the second harmonic bound to a Stokes wave of height `height` (second-order
+/// Stokes theory, Dean & Dalrymple §11.2): a₂ = (k a²/4) cosh kd (2 + cosh 2kd)/sinh³ kd with
+/// a = H/2; it travels with the first harmonic, at k₂ = 2k.
+pub fn stokes_bound_second_harmonic(height: Real, period: Real, depth: Real, g: Real) -> Real {
+    let k = wavenumber(period, depth, g);
+    let (kd, a) = (k * depth, 0.5 * height);
+    0.25 * k * a * a * kd.cosh() * (2.0 + (2.0 * kd).cosh()) / kd.sinh().powi(3)
+}
+
+/// Amplitude (m) of the free second harmonic a first-order piston radiates with the wave of
+/// height `height`: the wave Madsen's X₂ sin(2ωt) cancels, i.e. |X₂| times Biesel's H/S at the
+/// free wavenumber of 2ω (the paddle's own second-harmonic stroke is 2|X₂|). It travels at
+/// the free k₂ (dispersion relation at T/2), so against the bound harmonic it beats with
+/// period 2π/(k₂ − 2k) along the flume.
+pub fn free_second_harmonic(height: Real, period: Real, depth: Real, g: Real) -> Real {
+    let k2d = wavenumber(0.5 * period, depth, g) * depth;
+    madsen_second_order_amplitude(height, period, depth, g).abs() * piston_height_per_stroke(k2d)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +134,27 @@ mod tests {
             piston_height_per_stroke(kd)
         );
         assert!((s * piston_height_per_stroke(kd) - 0.10).abs() < 1e-15);
+    }
+
+    /// Deep water: the bound harmonic tends to Stokes' k a²/2; shallow water: it grows as
+    /// 3 k a²/(4 (kd)³). The flume probe of `verification/piston_second_order` (H = 0.06 m,
+    /// T = 2.5 s, d = 0.5 m): bound 4.73 mm, free 3.18 mm (hand computation of the formulas).
+    #[test]
+    fn second_harmonic_amplitudes_limits_and_values() {
+        let g = 9.81;
+        let (h, t): (Real, Real) = (0.01, 0.8);
+        let k = wavenumber(t, 10.0, g);
+        let deep = k * (0.5 * h).powi(2) / 2.0;
+        let a2 = stokes_bound_second_harmonic(h, t, 10.0, g);
+        assert!((a2 / deep - 1.0).abs() < 1e-9, "{a2} vs {deep}");
+        let (t, d) = (20.0, 0.5);
+        let kd = wavenumber(t, d, g) * d;
+        let shallow = 0.75 * wavenumber(t, d, g) * (0.5 * h).powi(2) / kd.powi(3);
+        let a2 = stokes_bound_second_harmonic(h, t, d, g);
+        assert!((a2 / shallow - 1.0).abs() < 0.01, "{a2} vs {shallow}");
+        let bound = stokes_bound_second_harmonic(0.06, 2.5, 0.5, g);
+        let free = free_second_harmonic(0.06, 2.5, 0.5, g);
+        assert!((bound - 4.73e-3).abs() < 0.01e-3, "bound {bound}");
+        assert!((free - 3.18e-3).abs() < 0.01e-3, "free {free}");
     }
 }

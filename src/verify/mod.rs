@@ -8,6 +8,7 @@ pub mod dam_break;
 pub mod hard_cases;
 pub mod k_epsilon_decay;
 pub mod kernel_convergence;
+pub mod piston_second_order;
 pub mod piston_waves;
 pub mod poiseuille;
 pub mod reference;
@@ -305,6 +306,7 @@ pub const CASES: &[CaseDef] = &[
     taylor_green::CASE,
     poiseuille::CASE,
     piston_waves::CASE,
+    piston_second_order::CASE,
     k_epsilon_decay::CASE,
     hard_cases::CASE,
 ];

@@ -117,6 +117,18 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
             }
         );
     }
+    let other_tier: Vec<&str> = super::CASES
+        .iter()
+        .filter(|d| {
+            super::spec::CaseSpec::parse(d.name, d.spec)
+                .resolutions(tier)
+                .is_empty()
+        })
+        .map(|d| d.name)
+        .collect();
+    if !other_tier.is_empty() {
+        md += &format!("\nNot part of this tier: {}.\n", other_tier.join(", "));
+    }
     for (i, r) in suite.results.iter().enumerate() {
         let first = i == 0 || suite.results[i - 1].case != r.case;
         let last = suite.results.get(i + 1).is_none_or(|n| n.case != r.case);

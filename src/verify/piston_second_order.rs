@@ -1,0 +1,149 @@
+//! Madsen's second-order piston (WG-2): a first-order piston radiates, besides the wave and
+//! its bound second harmonic, a free second harmonic; the two second harmonics travel at
+//! different speeds (2k against the free k₂), so the second-harmonic amplitude a₂(x) beats
+//! along the flume between a_bound − a_free and a_bound + a_free. Madsen's X₂ sin(2ωt) on the
+//! paddle cancels the free wave, leaving a₂(x) ≈ a_bound. Both runs, against second-order
+//! theory (`crate::boundary::wavemaker`).
+use super::piston_waves::SurfaceGauges;
+use super::{case_file, CaseDef, CaseRun, Ctx, Figure};
+use crate::analysis::waves::harmonic_amplitude;
+use crate::boundary::wavemaker::{
+    free_second_harmonic, madsen_second_order_amplitude, stokes_bound_second_harmonic, wavenumber,
+};
+use crate::real::Real;
+use std::f64::consts::PI;
+
+const SCENE: &str = case_file!("piston_second_order", "scene.toml");
+
+/// The case: resolution = d/Σ.
+pub const CASE: CaseDef = CaseDef {
+    name: "piston_second_order",
+    spec: case_file!("piston_second_order", "case.toml"),
+    scenes: &[("verification/piston_second_order/scene.toml", SCENE)],
+    run,
+};
+
+/// The scene's wave: H, T, d (m, s, m) and g.
+const WAVE: (Real, Real, Real, Real) = (0.06, 2.5, 0.5, 9.81);
+/// Analysis window (s): eight whole periods after the free harmonic (group velocity
+/// 1.15 m/s) has passed the last gauge.
+const WINDOW: (Real, Real) = (20.0, 40.0);
+
+/// a₁, a₂, a₃ (m) at each gauge over the window.
+fn harmonics(g: &SurfaceGauges) -> Vec<[Real; 3]> {
+    let period = WAVE.1;
+    g.eta
+        .iter()
+        .map(|eta| [1, 2, 3].map(|n| harmonic_amplitude(&g.t, eta, period, n, WINDOW.0, WINDOW.1)))
+        .collect()
+}
+
+fn stats(v: impl Iterator<Item = Real> + Clone) -> (Real, Real) {
+    let n = v.clone().count().max(1) as Real;
+    let mean = v.clone().sum::<Real>() / n;
+    let (lo, hi) = v.fold((Real::MAX, Real::MIN), |(a, b), x| (a.min(x), b.max(x)));
+    (mean, 0.5 * (hi - lo))
+}
+
+fn run(n: Real, ctx: &Ctx) -> CaseRun {
+    let (height, period, depth, g) = WAVE;
+    let xs: Vec<Real> = (2..=27).map(|i| 0.5 * i as Real).collect();
+    let bound = stokes_bound_second_harmonic(height, period, depth, g);
+    let free = free_second_harmonic(height, period, depth, g);
+    let mut out = CaseRun::new(n, format!("d/Σ = {n} (Σ = {} m)", depth / n));
+    let mut a2_series = Vec::new();
+    let mut half_range = [Real::NAN; 2];
+    for (r, second_order) in [false, true].into_iter().enumerate() {
+        let mut gauges = SurfaceGauges::new(xs.clone(), 0.05);
+        let sets = vec![
+            format!("fluid.spacing={}", depth / n),
+            format!("walls.0.motion.second_order={second_order}"),
+        ];
+        let s = ctx.simulate(
+            "verification/piston_second_order/scene.toml",
+            SCENE,
+            &sets,
+            &mut [&mut gauges],
+        );
+        if r == 0 {
+            out.particles = s.sim.fluid.len();
+        }
+        out.add_run(&s);
+        let h = harmonics(&gauges);
+        let name = if second_order {
+            "second-order"
+        } else {
+            "first-order"
+        };
+        let (a1, _) = stats(h.iter().map(|a| a[0]));
+        let (a2, half) = stats(h.iter().map(|a| a[1]));
+        let (a3, _) = stats(h.iter().map(|a| a[2]));
+        half_range[r] = half;
+        out.push(
+            &format!("{name} paddle: mean a1 / (H/2) − 1"),
+            a1 / (0.5 * height) - 1.0,
+            "relative",
+        );
+        out.push(
+            &format!("{name} paddle: mean a2 / Stokes bound − 1"),
+            a2 / bound - 1.0,
+            "relative",
+        );
+        out.push(
+            &format!("{name} paddle: a2 half-range along 1–13.5 m"),
+            half,
+            "m",
+        );
+        out.push(&format!("{name} paddle: mean a3"), a3, "m");
+        a2_series.push((
+            format!("{name} paddle (SPH)"),
+            xs.iter().zip(&h).map(|(&x, a)| (x, a[1])).collect(),
+            true,
+        ));
+    }
+    out.push(
+        "WG-2 first-order paddle: a2 half-range / free-wave theory − 1",
+        half_range[0] / free - 1.0,
+        "relative",
+    );
+    out.push(
+        "WG-2 second-order paddle: a2 half-range / first-order paddle's",
+        half_range[1] / half_range[0],
+        "ratio",
+    );
+    let k = wavenumber(period, depth, g);
+    let k2 = wavenumber(0.5 * period, depth, g);
+    out.push("Stokes bound a2", bound, "m");
+    out.push("free a2 of a first-order piston (Madsen)", free, "m");
+    out.push(
+        "Madsen X2",
+        madsen_second_order_amplitude(height, period, depth, g),
+        "m",
+    );
+    out.push("beat length 2π/(k2 − 2k)", 2.0 * PI / (k2 - 2.0 * k), "m");
+    let line = |label: &str, a: Real| {
+        (
+            label.to_string(),
+            vec![(xs[0], a), (xs[xs.len() - 1], a)],
+            false,
+        )
+    };
+    // The first-order paddle's theory: a₂ = |a_b + a_f e^{i(k₂ − 2k)x + φ}|; its envelope.
+    a2_series.push(line(
+        "Stokes bound a2 (second-order paddle's theory)",
+        bound,
+    ));
+    a2_series.push(line(
+        "bound + free (first-order paddle's envelope)",
+        bound + free,
+    ));
+    a2_series.push(line("bound − free", bound - free));
+    out.figures.push(Figure {
+        stem: "a2".into(),
+        title: "Second-harmonic amplitude along the flume (H = 0.06 m, T = 2.5 s, d = 0.5 m)"
+            .into(),
+        axes: ["x (m)".into(), "a2 (m)".into()],
+        series: a2_series,
+    });
+    out
+}
