@@ -365,7 +365,13 @@ impl Simulation {
             if smooth_now {
                 self.smooth_pressure(k, &st0);
             }
-            self.kinematics::<K, true, true>(k);
+            // Stage 1's correction matrix is read only by a renormalised continuity: stage 2
+            // rebuilds it for the forces, so with the plain continuity it is not formed here.
+            if self.set.renorm_continuity {
+                self.kinematics::<K, true, true>(k);
+            } else {
+                self.kinematics::<K, false, true>(k);
+            }
         }
         let st_half = self.walls.state(t0 + 0.5 * dt);
         self.drift(0.5 * dt, &st_half);
