@@ -27,7 +27,8 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Run a scene (default: the embedded dam break) and write its outputs.
+    /// Run a scene (default: the embedded wave-flume quick start, pipelines/quickstart.toml)
+    /// and write its outputs.
     Run {
         /// Scene file (TOML). Omit to run the embedded default scene.
         #[arg(conflicts_with = "resume")]

@@ -129,3 +129,28 @@ fn test_dam_break_coarsest_column_matches_martin_moyce() {
     // The shift must be a real optimum inside the window, not its edge.
     assert!(e.shift > 0.0 && e.shift < 0.35, "shift {}", e.shift);
 }
+
+#[test]
+fn test_quick_report_names_the_full_only_cases() {
+    // piston_second_order has no quick-tier resolution: a quick report must say it was not
+    // run rather than leave it out silently; a full report has no such line.
+    let suite = verify::run_suite(
+        Tier::Quick,
+        Some("kernel_convergence"),
+        &[],
+        false,
+        &mut |_| {},
+    );
+    let dir = std::env::temp_dir().join(format!("sphflume-verify-tiers-{}", std::process::id()));
+    verify::write_report(&dir, Tier::Quick, &suite).unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("Not part of this tier: piston_second_order."),
+        "{md}"
+    );
+    assert!(!md.contains("## piston_second_order"));
+    verify::write_report(&dir, Tier::Full, &suite).unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(!md.contains("Not part of this tier"), "{md}");
+    std::fs::remove_dir_all(&dir).ok();
+}
