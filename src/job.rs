@@ -169,6 +169,7 @@ pub fn run(
 }
 
 /// A wave flume: a piston paddle and elevation gauges (the report needs both).
+#[cfg(feature = "netcdf")]
 fn is_flume(r: &Resolved) -> bool {
     r.scene
         .walls

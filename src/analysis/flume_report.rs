@@ -3,6 +3,8 @@
 //! slope against linear shoaling, and the breaker against De Padova et al. (2018) §2–4.
 //! It reads what the run wrote (`resolved.toml`, `analysis/wave_gauges.nc`,
 //! `analysis/summary.json`, `run.json`), so it can be rerun on any finished run.
+// Without NetCDF the report cannot read its gauges: only the types stay in use.
+#![cfg_attr(not(feature = "netcdf"), allow(unused_imports, dead_code))]
 use super::waves::{shoaling, zero_up_crossing, WaveStats};
 use crate::real::Real;
 use crate::scene::{Motion, Resolved};
