@@ -38,7 +38,12 @@ fn harmonics(g: &SurfaceGauges) -> Vec<[Real; 3]> {
         .collect()
 }
 
+/// Mean and half-range (max − min)/2 over the gauges; NaN if any gauge is NaN, so that a dry
+/// or unsampled gauge fails the checks instead of dropping out of the range.
 fn stats(v: impl Iterator<Item = Real> + Clone) -> (Real, Real) {
+    if v.clone().any(Real::is_nan) {
+        return (Real::NAN, Real::NAN);
+    }
     let n = v.clone().count().max(1) as Real;
     let mean = v.clone().sum::<Real>() / n;
     let (lo, hi) = v.fold((Real::MAX, Real::MIN), |(a, b), x| (a.min(x), b.max(x)));
