@@ -110,6 +110,13 @@ pub fn run(
         .iter_mut()
         .map(|b| b.as_mut() as &mut dyn FrameSink)
         .collect();
+    // Wall time and segments of the run before this one (a resumed run reports the whole run).
+    let (wall_before, segments_before): (Real, u32) = ck
+        .as_ref()
+        .and_then(|c| c.sink(WALL_STATE))
+        .and_then(|b| postcard::from_bytes(b).ok())
+        .unwrap_or((0.0, 0));
+    let started = std::time::Instant::now();
     let mut write_ck = |sim: &Simulation,
                         sched: &Schedule,
                         sinks: &mut [&mut dyn FrameSink]|
@@ -118,6 +125,14 @@ pub fn run(
         for s in sinks.iter_mut() {
             states.push((s.name().to_string(), s.checkpoint()?));
         }
+        let wall = (
+            wall_before + started.elapsed().as_secs_f64(),
+            segments_before + 1,
+        );
+        states.push((
+            WALL_STATE.to_string(),
+            postcard::to_stdvec(&wall).map_err(|e| e.to_string())?,
+        ));
         Checkpoint {
             version: crate::VERSION.to_string(),
             scene: scene_toml.clone(),
@@ -146,11 +161,15 @@ pub fn run(
         std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
     }
     if !summary.interrupted {
+        // The whole run's figures: up to the checkpoint resumed from, plus this segment (the
+        // wall time lost after that checkpoint in an interrupted segment is not counted).
+        let wall = wall_before + summary.wall_seconds;
         let stats = crate::analysis::flume_report::RunStats {
             particles: summary.n_fluid,
             steps: sim.step,
-            wall_seconds: summary.wall_seconds,
-            particle_steps_per_second: summary.particle_steps_per_second,
+            wall_seconds: wall,
+            particle_steps_per_second: sim.step as Real * summary.n_fluid as Real / wall.max(1e-12),
+            segments: segments_before + 1,
             threads: rayon::current_num_threads(),
             spacing: sim.resolved.scene.fluid.spacing,
         };
@@ -167,6 +186,10 @@ pub fn run(
     }
     Ok(Outcome { summary, sim })
 }
+
+/// The checkpoint entry (beside the sinks' states) holding the wall time (s) and the number
+/// of segments of the run up to that checkpoint.
+const WALL_STATE: &str = "wall_clock";
 
 /// A wave flume: a piston paddle and elevation gauges (the report needs both).
 #[cfg(feature = "netcdf")]

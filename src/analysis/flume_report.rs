@@ -33,6 +33,139 @@ pub struct FlumeReport {
     /// (f) ω of the time-mean flow on the Section 0 vertical, per band: (name, z range
     /// of the nodes used, min, median, max).
     pub section0_vorticity: Vec<(String, [Real; 2], [Real; 3])>,
+    /// (f) Figs. 8, 10 and 11 in numbers, over the reach [`REACH`]: the frames before, during
+    /// and after splash-down, then the time-mean flow.
+    pub surface: Vec<SurfaceRow>,
+}
+
+/// Where along the reach the surface-parallel velocity and its convective acceleration peak,
+/// and the extremes of ω below the surface, for one frame (or the time mean).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SurfaceRow {
+    /// "before", "during", "after" splash-down, or "time mean".
+    pub label: String,
+    /// Frame time (s); None for the time mean.
+    pub time: Option<Real>,
+    /// (x, value) of the largest Uₛ (m, m/s).
+    pub us_max: Option<[Real; 2]>,
+    /// (x, value) of the smallest Uₛ (m, m/s).
+    pub us_min: Option<[Real; 2]>,
+    /// (x, value) of the strongest deceleration, the most negative Uₛ ∂Uₛ/∂s (m, m/s²).
+    pub decel: Option<[Real; 2]>,
+    /// Smallest and largest ω at nodes with kernel coverage ≥ 1/2 (1/s).
+    pub omega: Option<[Real; 2]>,
+}
+
+/// The reach of the (f) numbers (m): Section 0 (14.6 m) and the paper's break point (14.9 m)
+/// with 0.6 m either side, where the paper reads its Figs. 10–11 peaks (14.57–15.07 m).
+pub const REACH: [Real; 2] = [14.0, 15.5];
+
+/// (x, v) of the extreme of `v` over the points whose x lies in [`REACH`] (`max` or min).
+fn extreme_on_reach(x: &[Real], v: &[Real], max: bool) -> Option<[Real; 2]> {
+    x.iter()
+        .zip(v)
+        .filter(|(x, v)| (REACH[0]..=REACH[1]).contains(*x) && v.is_finite())
+        .map(|(x, v)| [*x, *v])
+        .reduce(|a, b| if (b[1] > a[1]) == max { b } else { a })
+}
+
+/// [`SurfaceRow`]s from `analysis/breaking.nc` (the splash-down frames) and the finest
+/// `analysis/mean_*.nc` that holds a mean surface line.
+#[cfg(feature = "netcdf")]
+fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
+    let get = |f: &netcdf::File, v: &str| -> Option<Vec<Real>> {
+        f.variable(v)?.get_values::<Real, _>(..).ok()
+    };
+    let row =
+        |label: String, time, sx: &[Real], us: &[Real], conv: &[Real], om: Option<[Real; 2]>| {
+            SurfaceRow {
+                label,
+                time,
+                us_max: extreme_on_reach(sx, us, true),
+                us_min: extreme_on_reach(sx, us, false),
+                decel: extreme_on_reach(sx, conv, false).filter(|d| d[1] < 0.0),
+                omega: om,
+            }
+        };
+    // ω extremes over the reach's nodes of one (z, x) slab.
+    let omega_range = |gx: &[Real], om: &[Real], cov: &[Real]| -> Option<[Real; 2]> {
+        let nx = gx.len();
+        let v: Vec<Real> = (0..om.len())
+            .filter(|&n| {
+                (REACH[0]..=REACH[1]).contains(&gx[n % nx]) && cov[n] >= 0.5 && om[n].is_finite()
+            })
+            .map(|n| om[n])
+            .collect();
+        (!v.is_empty()).then(|| {
+            [
+                v.iter().copied().fold(Real::MAX, Real::min),
+                v.iter().copied().fold(Real::MIN, Real::max),
+            ]
+        })
+    };
+    let mut rows = Vec::new();
+    if let Ok(f) = netcdf::open(dir.join("analysis/breaking.nc")) {
+        if let (Some(t), Some(gx), Some(om), Some(cov), Some(sx), Some(us), Some(conv)) = (
+            get(&f, "time"),
+            get(&f, "x"),
+            get(&f, "omega"),
+            get(&f, "coverage"),
+            get(&f, "surface_x"),
+            get(&f, "surface_us"),
+            get(&f, "surface_conv"),
+        ) {
+            let (n, m) = (t.len().max(1), sx.len() / t.len().max(1));
+            let slab = om.len() / n;
+            for (k, tag) in ["before", "during", "after"]
+                .iter()
+                .enumerate()
+                .take(t.len())
+            {
+                let line = k * m..(k + 1) * m;
+                let nodes = k * slab..(k + 1) * slab;
+                rows.push(row(
+                    format!("{tag} splash-down"),
+                    Some(t[k]),
+                    &sx[line.clone()],
+                    &us[line.clone()],
+                    &conv[line],
+                    omega_range(&gx, &om[nodes.clone()], &cov[nodes]),
+                ));
+            }
+        }
+    }
+    // The finest mean grid with a surface line.
+    let mut best: Option<(Real, SurfaceRow)> = None;
+    for e in std::fs::read_dir(dir.join("analysis"))
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        let name = e.file_name().to_string_lossy().to_string();
+        if !(name.starts_with("mean_") && name.ends_with(".nc")) {
+            continue;
+        }
+        let Ok(f) = netcdf::open(e.path()) else {
+            continue;
+        };
+        let (Some(gx), Some(om), Some(cov), Some(sx), Some(us), Some(conv)) = (
+            get(&f, "x"),
+            get(&f, "omega"),
+            get(&f, "coverage"),
+            get(&f, "surface_x"),
+            get(&f, "surface_us"),
+            get(&f, "surface_conv"),
+        ) else {
+            continue;
+        };
+        let dx = gx.get(1).map_or(Real::MAX, |x1| x1 - gx[0]);
+        if best.as_ref().is_none_or(|(d, _)| dx < *d) {
+            let om = omega_range(&gx, &om, &cov);
+            best = Some((dx, row("time mean".into(), None, &sx, &us, &conv, om)));
+        }
+    }
+    rows.extend(best.map(|(_, r)| r));
+    rows
 }
 
 /// Section 0 of the paper (x = 14.6 m).
@@ -298,6 +431,7 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         Some((xb, db, hb, xi, kind.to_string()))
     });
     let section0_vorticity = section_vorticity(dir, SECTION0_X, level, bed(&r, SECTION0_X, level));
+    let surface = surface_rows(dir);
     Ok(FlumeReport {
         gauges,
         window,
@@ -308,6 +442,7 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         breaker,
         event,
         section0_vorticity,
+        surface,
     })
 }
 
@@ -318,10 +453,14 @@ pub struct RunStats {
     pub particles: usize,
     /// Steps.
     pub steps: u64,
-    /// Wall time of the run loop (s).
+    /// Wall time of the run loop (s), over all its segments when it was resumed (each up to
+    /// the checkpoint the next one continued from).
     pub wall_seconds: Real,
-    /// Particle-steps per second.
+    /// Particle-steps per second (all steps over that wall time).
     pub particle_steps_per_second: Real,
+    /// Run segments: 1, plus one per resume (0 in files of older builds).
+    #[serde(default)]
+    pub segments: u32,
     /// Worker threads.
     pub threads: usize,
     /// Particle spacing Σ (m).
@@ -468,16 +607,45 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
         }
         md.push('\n');
     }
+    if !rep.surface.is_empty() {
+        let _ = writeln!(
+            md,
+            "Along the free surface of the reach x = {:.1}–{:.1} m (Figs. 8, 10, 11): where Uₛ peaks and is least, the strongest convective deceleration (most negative Uₛ∂Uₛ/∂s) and the range of ω at nodes with kernel coverage ≥ 1/2. The paper: during splash-down the deceleration peaks at x = 14.6 m, Uₛ at 14.57 m, least Uₛ at 14.7 m; after it 15.0, 14.98 and 15.07 m; in the time mean (Fig. 11) the deceleration peaks 3 cm onshore of Section 0 (14.63 m).\n\n| frame | t (s) | Uₛ max: x (m), value (m/s) | Uₛ min: x (m), value (m/s) | deceleration: x (m), Uₛ∂Uₛ/∂s (m/s²) | ω min, max (1/s) |\n|---|---|---|---|---|---|",
+            REACH[0], REACH[1]
+        );
+        let pair = |p: Option<[Real; 2]>, d: usize| {
+            p.map_or("—".to_string(), |[a, b]| {
+                format!("{a:.3}, {b:.prec$}", prec = d)
+            })
+        };
+        for r in &rep.surface {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} |",
+                r.label,
+                r.time.map_or("—".into(), |t| format!("{t:.2}")),
+                pair(r.us_max, 3),
+                pair(r.us_min, 3),
+                pair(r.decel, 2),
+                r.omega
+                    .map_or("—".into(), |[a, b]| format!("{a:.1}, {b:.1}"))
+            );
+        }
+        md.push('\n');
+    }
     for name in [
         "fig7_mean_vorticity_section0",
         "fig7_mean_vorticity_surf_zone",
+        "fig8_vorticity_before_splash_down",
+        "fig8_vorticity_during_splash_down",
+        "fig8_vorticity_after_splash_down",
         "fig10_surface_velocity",
     ] {
         if dir.join("analysis").join(format!("{name}.png")).exists() {
             let _ = writeln!(md, "- `analysis/{name}.png` / `.svg`");
         }
     }
-    md.push_str("\nFields behind them: `analysis/mean_*.nc` (time means, ω of the mean velocity), `analysis/phase_*.nc` (40 phase bins), `analysis/breaking.nc` (before / during / after splash-down, when detected), `analysis/surface.nc` (Uₛ, Uₛ∂Uₛ/∂s).\n");
+    md.push_str("\nFields behind them: `analysis/mean_*.nc` (time means, ω of the mean velocity, the mean surface line with Uₛ and Uₛ∂Uₛ/∂s), `analysis/phase_*.nc` (40 phase bins), `analysis/breaking.nc` (before / during / after splash-down, when detected), `analysis/surface.nc` (Uₛ, Uₛ∂Uₛ/∂s).\n");
     let path = dir.join("report.md");
     crate::output::write_atomic(&path, md.as_bytes()).map_err(|e| read_err(&path, e))?;
     // H(x) figure and its numbers.

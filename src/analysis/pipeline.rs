@@ -870,7 +870,7 @@ impl Analyzer {
                 let maps = mean_surface
                     .as_ref()
                     .filter(|(i, ..)| *i == gi)
-                    .map(|(_, gf, _)| gf);
+                    .map(|(_, gf, sl)| (gf, sl));
                 #[cfg(feature = "netcdf")]
                 {
                     let name = format!("mean_{}.nc", g.name);
@@ -889,7 +889,7 @@ impl Analyzer {
                 {
                     let name = format!("mean_{}.vti", g.name);
                     let mut list: Vec<(&str, &[Real])> = mean.named();
-                    if let Some(gf) = maps {
+                    if let Some((gf, _)) = maps {
                         list.push(("us_map", &gf.fields[5]));
                         list.push(("conv_map", &gf.fields[6]));
                     }
@@ -965,6 +965,24 @@ impl Analyzer {
                     .collect();
                 if let Some((_, _, l)) = &mean_surface {
                     curves.push(("time mean".into(), l));
+                }
+                // Fig. 8: the instantaneous ω maps of the three frames around splash-down.
+                for ((f, _), tag) in ss.kept.iter().zip(["before", "during", "after"]) {
+                    let name = format!("fig8_vorticity_{tag}_splash_down");
+                    crate::output::figures::vorticity_map(
+                        &out.join(&name),
+                        g,
+                        &f.fields[3],
+                        &f.fields[0],
+                        &f.fields[1],
+                        &format!(
+                            "Instantaneous vorticity {tag} splash-down, t = {:.3} s, grid '{}'",
+                            f.time, g.name
+                        ),
+                    )
+                    .map_err(out_err)?;
+                    files.push(format!("{name}.png"));
+                    files.push(format!("{name}.svg"));
                 }
                 if !curves.is_empty() {
                     let name = "fig10_surface_velocity";
@@ -1379,7 +1397,7 @@ fn write_mean_nc(
     path: &Path,
     g: &Grid,
     m: &MeanFields,
-    maps: Option<&GridFrame>,
+    maps: Option<(&GridFrame, &SurfaceLine)>,
     a: &super::spec::AverageSpec,
     prov: &str,
 ) -> Result<(), String> {
@@ -1476,7 +1494,7 @@ fn write_mean_nc(
         ),
         ("counts", &m.counts, "1", None, "wet samples per node"),
     ];
-    if let Some(gf) = maps {
+    if let Some((gf, _)) = maps {
         vars.push((
             "us_map",
             &gf.fields[5],
@@ -1501,6 +1519,15 @@ fn write_mean_nc(
         };
         nc.var(name, &["z", "x"], md, Some(&[g.nz, g.nx]))?;
         nc.put(name, v, &[0, 0], &[g.nz, g.nx])?;
+    }
+    // The mean flow's free-surface line (Fig. 11): Us and Us dUs/ds along it.
+    if let Some((_, l)) = maps.filter(|(_, l)| !l.s.is_empty()) {
+        nc.dim("point", Some(l.s.len()))?;
+        for ((name, units, long), (_, v)) in SURFACE_VARS.iter().zip(surface_vars(l)) {
+            let var = format!("surface_{name}");
+            nc.var(&var, &["point"], meta(units, None, long), None)?;
+            nc.put(&var, &v, &[0], &[v.len()])?;
+        }
     }
     nc.finish()
 }

@@ -299,7 +299,7 @@ fn analyzer_keeps_the_frames_before_during_and_after_splash_down() {
     use sphflume::analysis::pipeline::{Analyzer, Context};
     let dir = tempfile::tempdir().unwrap();
     let spec: sphflume::analysis::spec::AnalysisSpec = toml::from_str(
-        "figures = false\ninstantaneous_every = 0\n[wave_gauges]\nx = [0.1, 0.9]\nz_range = [-0.1, 0.35]\n[average]\nperiod = 2.0\nperiods = 1\n[surface]\ndetect_after = 0.1\n[[grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [-0.1, 0.4]\nspacing = 0.01\n",
+        "figures = true\ninstantaneous_every = 0\n[wave_gauges]\nx = [0.1, 0.9]\nz_range = [-0.1, 0.35]\n[average]\nperiod = 2.0\nperiods = 1\n[surface]\ndetect_after = 0.1\n[[grids]]\nname = \"g\"\nx = [0.0, 1.0]\nz = [-0.1, 0.4]\nspacing = 0.01\n",
     )
     .unwrap();
     let ctx = Context {
@@ -354,6 +354,29 @@ fn analyzer_keeps_the_frames_before_during_and_after_splash_down() {
     assert!(dir.path().join("breaking.nc").exists());
     let t = read_var(&dir.path().join("breaking.nc"), "time");
     assert_eq!(t.len(), 3);
+    // Fig. 8: an ω map of each kept frame (figures need the DejaVu font `make deps` installs).
+    if std::path::Path::new("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf").exists() {
+        for tag in ["before", "during", "after"] {
+            for ext in ["png", "svg"] {
+                let f = format!("fig8_vorticity_{tag}_splash_down.{ext}");
+                assert!(dir.path().join(&f).exists() && s.files.contains(&f), "{f}");
+            }
+        }
+    }
+    // The time-mean surface line (Fig. 11) is in the mean file: the flat water's surface at
+    // z = 0 within Σ/2 away from the lattice's ends (where the kernel sum falls off).
+    let sx = read_var(&dir.path().join("mean_g.nc"), "surface_x");
+    let sz = read_var(&dir.path().join("mean_g.nc"), "surface_z");
+    let inner: Vec<f64> = sx
+        .iter()
+        .zip(&sz)
+        .filter(|(x, _)| (0.1..0.9).contains(*x))
+        .map(|(_, z)| *z)
+        .collect();
+    assert!(
+        inner.len() > 50 && inner.iter().all(|z| z.abs() < 0.005),
+        "{sz:?}"
+    );
     // Elevation gauges: a time series per station, every sample; η of the flat water (the
     // particles' edge at z = 0) within Σ/2.
     let eta = read_var(&dir.path().join("wave_gauges.nc"), "eta");

@@ -97,8 +97,99 @@ fn test_flume_report_on_synthetic_linear_waves() {
     let l0 = 9.81 * 4.0 / (2.0 * std::f64::consts::PI);
     assert!((xi - 0.1 / (hb / l0).sqrt()).abs() < 1e-3 * xi);
     assert_eq!(kind, "plunging");
+    // (f) no splash-down frames nor mean surface written: no surface rows.
+    assert!(rep.surface.is_empty());
+    write_surface_files(&an);
+    let rep = sphflume::analysis::flume_report::build(dir.path()).unwrap();
+    // (f) the peaks placed in the synthetic lines, found on the 1 cm line to its spacing; the
+    // larger ones outside the reach 14.0–15.5 m are not taken.
+    assert_eq!(rep.surface.len(), 2, "{:?}", rep.surface);
+    for (r, label) in rep.surface.iter().zip(["before splash-down", "time mean"]) {
+        assert_eq!(r.label, label);
+        let [x, v] = r.us_max.unwrap();
+        assert!((x - 14.57).abs() < 6e-3 && (v - 1.5).abs() < 1e-2, "{r:?}");
+        let [x, v] = r.us_min.unwrap();
+        assert!((x - 14.70).abs() < 6e-3 && (v - 0.4).abs() < 1e-2, "{r:?}");
+        let [x, v] = r.decel.unwrap();
+        assert!((x - 14.60).abs() < 6e-3 && (v + 2.0).abs() < 1e-2, "{r:?}");
+        // ω: +7 at x = 14.9 and −4 at 14.2 inside the reach (−9 outside it, and +20 at a
+        // node whose coverage is below 1/2).
+        assert_eq!(r.omega.unwrap(), [-4.0, 7.0], "{r:?}");
+    }
+    assert_eq!(rep.surface[0].time, Some(30.5));
     let md = sphflume::analysis::flume_report::write(dir.path(), &[]).unwrap();
     let text = std::fs::read_to_string(md).unwrap();
     assert!(text.contains("(a) Waves") && text.contains("pass"));
+    assert!(
+        text.contains("| before splash-down | 30.50 | 14.570, 1.500 |"),
+        "{text}"
+    );
     assert!(dir.path().join("report_waves.nc").exists());
+}
+
+/// A splash-down frame (`breaking.nc`) and a time mean (`mean_g.nc`) with the same synthetic
+/// surface line on x = 13.5–16 m (1 cm): Uₛ peaks at 14.57 m (1.5 m/s) and is least at
+/// 14.70 m (0.4), Uₛ∂Uₛ/∂s is −2 m/s² at 14.60 m; outside the reach, at 15.8 m, Uₛ is 3 and
+/// Uₛ∂Uₛ/∂s −5. The ω grid (x = 13.5–16 m by 0.1, two rows) has +7 at 14.9 and −4 at 14.2 m,
+/// −9 at 13.6 m (outside the reach) and +20 where the coverage is 0.3.
+fn write_surface_files(an: &std::path::Path) {
+    let bump = |x: f64, c: f64, w: f64| (-((x - c) / w).powi(2)).exp();
+    let sx: Vec<f64> = (0..=250).map(|i| 13.5 + 0.01 * i as f64).collect();
+    let us: Vec<f64> = sx
+        .iter()
+        .map(|&x| {
+            1.0 + 0.5 * bump(x, 14.57, 0.02) - 0.6 * bump(x, 14.70, 0.02)
+                + 2.0 * bump(x, 15.8, 0.05)
+        })
+        .collect();
+    let conv: Vec<f64> = sx
+        .iter()
+        .map(|&x| -2.0 * bump(x, 14.60, 0.02) - 5.0 * bump(x, 15.8, 0.05))
+        .collect();
+    let gx: Vec<f64> = (0..=25).map(|i| 13.5 + 0.1 * i as f64).collect();
+    let nx = gx.len();
+    let mut om = vec![0.0; 2 * nx];
+    let mut cov = vec![1.0; 2 * nx];
+    let at = |x: f64| gx.iter().position(|g| (g - x).abs() < 1e-9).unwrap();
+    om[at(14.9)] = 7.0;
+    om[nx + at(14.2)] = -4.0;
+    om[at(13.6)] = -9.0;
+    om[nx + at(15.0)] = 20.0;
+    cov[nx + at(15.0)] = 0.3;
+    for (file, frame) in [("breaking.nc", true), ("mean_g.nc", false)] {
+        let mut nc = netcdf::create(an.join(file)).unwrap();
+        nc.add_dimension("x", nx).unwrap();
+        nc.add_dimension("z", 2).unwrap();
+        nc.add_dimension("point", sx.len()).unwrap();
+        nc.add_variable::<f64>("x", &["x"])
+            .unwrap()
+            .put_values(&gx, ..)
+            .unwrap();
+        let (grid, line): (&[&str], &[&str]) = if frame {
+            nc.add_dimension("event_frame", 1).unwrap();
+            nc.add_variable::<f64>("time", &["event_frame"])
+                .unwrap()
+                .put_values(&[30.5], ..)
+                .unwrap();
+            (&["event_frame", "z", "x"], &["event_frame", "point"])
+        } else {
+            (&["z", "x"], &["point"])
+        };
+        for (name, v) in [("omega", &om), ("coverage", &cov)] {
+            nc.add_variable::<f64>(name, grid)
+                .unwrap()
+                .put_values(v, ..)
+                .unwrap();
+        }
+        for (name, v) in [
+            ("surface_x", &sx),
+            ("surface_us", &us),
+            ("surface_conv", &conv),
+        ] {
+            nc.add_variable::<f64>(name, line)
+                .unwrap()
+                .put_values(v, ..)
+                .unwrap();
+        }
+    }
 }

@@ -94,6 +94,7 @@ pub fn assert_same_outputs(a: &Path, b: &Path) {
                     "particle_steps_per_second",
                     "steps",
                     "threads",
+                    "segments",
                 ] {
                     o.remove(k);
                 }
@@ -210,6 +211,21 @@ fn test_stopped_and_resumed_run_is_bitwise_identical() {
     assert!(a.join("analysis/mean_tank.nc").exists());
     assert!(a.join("analysis/phase_tank.nc").exists());
     assert_same_outputs(&a, &b);
+    // run.json of the resumed run counts both segments: its wall time is the first one's up
+    // to the checkpoint plus the second's (not the second's alone), and its rate uses all steps.
+    let stats: sphflume::analysis::flume_report::RunStats =
+        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
+    assert_eq!(stats.segments, 2);
+    assert!(
+        stats.wall_seconds > second.summary.wall_seconds
+            && stats.wall_seconds <= first.summary.wall_seconds + second.summary.wall_seconds + 0.5,
+        "{stats:?}: segments {} s and {} s",
+        first.summary.wall_seconds,
+        second.summary.wall_seconds
+    );
+    let rate = stats.steps as f64 * stats.particles as f64 / stats.wall_seconds;
+    assert!((stats.particle_steps_per_second / rate - 1.0).abs() < 1e-9);
+    assert_eq!(stats.steps, full.summary.steps);
 }
 
 /// Run the analysis dam break with `extra` overrides to the end in `a`, and stopped at a
