@@ -69,13 +69,44 @@ fn extreme_on_reach(x: &[Real], v: &[Real], max: bool) -> Option<[Real; 2]> {
         .reduce(|a, b| if (b[1] > a[1]) == max { b } else { a })
 }
 
+/// The variables `names` of `f`, all read as reals; None if one is missing.
+#[cfg(feature = "netcdf")]
+fn nc_vars<const N: usize>(f: &netcdf::File, names: [&str; N]) -> Option<[Vec<Real>; N]> {
+    let v: Option<Vec<Vec<Real>>> = names
+        .iter()
+        .map(|n| f.variable(n)?.get_values::<Real, _>(..).ok())
+        .collect();
+    v?.try_into().ok()
+}
+
+/// The `analysis/mean_*.nc` files of run directory `dir` that open.
+#[cfg(feature = "netcdf")]
+fn mean_files(dir: &Path) -> impl Iterator<Item = netcdf::File> {
+    std::fs::read_dir(dir.join("analysis"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.starts_with("mean_") && name.ends_with(".nc")
+        })
+        .filter_map(|e| netcdf::open(e.path()).ok())
+}
+
+/// What a [`SurfaceRow`] reads from a frame or mean file: grid x, ω, coverage, surface line.
+const ROW_VARS: [&str; 6] = [
+    "x",
+    "omega",
+    "coverage",
+    "surface_x",
+    "surface_us",
+    "surface_conv",
+];
+
 /// [`SurfaceRow`]s from `analysis/breaking.nc` (the splash-down frames) and the finest
 /// `analysis/mean_*.nc` that holds a mean surface line.
 #[cfg(feature = "netcdf")]
 fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
-    let get = |f: &netcdf::File, v: &str| -> Option<Vec<Real>> {
-        f.variable(v)?.get_values::<Real, _>(..).ok()
-    };
     let row =
         |label: String, time, sx: &[Real], us: &[Real], conv: &[Real], om: Option<[Real; 2]>| {
             SurfaceRow {
@@ -105,15 +136,9 @@ fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
     };
     let mut rows = Vec::new();
     if let Ok(f) = netcdf::open(dir.join("analysis/breaking.nc")) {
-        if let (Some(t), Some(gx), Some(om), Some(cov), Some(sx), Some(us), Some(conv)) = (
-            get(&f, "time"),
-            get(&f, "x"),
-            get(&f, "omega"),
-            get(&f, "coverage"),
-            get(&f, "surface_x"),
-            get(&f, "surface_us"),
-            get(&f, "surface_conv"),
-        ) {
+        if let (Some([t]), Some([gx, om, cov, sx, us, conv])) =
+            (nc_vars(&f, ["time"]), nc_vars(&f, ROW_VARS))
+        {
             let (n, m) = (t.len().max(1), sx.len() / t.len().max(1));
             let slab = om.len() / n;
             for (k, tag) in ["before", "during", "after"]
@@ -136,26 +161,8 @@ fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
     }
     // The finest mean grid with a surface line.
     let mut best: Option<(Real, SurfaceRow)> = None;
-    for e in std::fs::read_dir(dir.join("analysis"))
-        .into_iter()
-        .flatten()
-        .flatten()
-    {
-        let name = e.file_name().to_string_lossy().to_string();
-        if !(name.starts_with("mean_") && name.ends_with(".nc")) {
-            continue;
-        }
-        let Ok(f) = netcdf::open(e.path()) else {
-            continue;
-        };
-        let (Some(gx), Some(om), Some(cov), Some(sx), Some(us), Some(conv)) = (
-            get(&f, "x"),
-            get(&f, "omega"),
-            get(&f, "coverage"),
-            get(&f, "surface_x"),
-            get(&f, "surface_us"),
-            get(&f, "surface_conv"),
-        ) else {
+    for f in mean_files(dir) {
+        let Some([gx, om, cov, sx, us, conv]) = nc_vars(&f, ROW_VARS) else {
             continue;
         };
         let dx = gx.get(1).map_or(Real::MAX, |x1| x1 - gx[0]);
@@ -186,9 +193,6 @@ fn section_vorticity(
     let Some(bed_z) = bed_z else {
         return Vec::new();
     };
-    let Ok(entries) = std::fs::read_dir(dir.join("analysis")) else {
-        return Vec::new();
-    };
     /// The fields of one mean grid that the bands need.
     struct MeanGrid {
         dx: Real,
@@ -200,22 +204,10 @@ fn section_vorticity(
     }
     // The finest mean grid whose x range holds x0.
     let mut best: Option<MeanGrid> = None;
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().to_string();
-        if !(name.starts_with("mean_") && name.ends_with(".nc")) {
-            continue;
-        }
-        let Ok(f) = netcdf::open(e.path()) else {
-            continue;
-        };
-        let get = |v: &str| -> Option<Vec<Real>> { f.variable(v)?.get_values::<Real, _>(..).ok() };
-        let (Some(x), Some(z), Some(om), Some(wet), Some(cov)) = (
-            get("x"),
-            get("z"),
-            get("omega"),
-            get("wet_fraction"),
-            get("coverage"),
-        ) else {
+    for f in mean_files(dir) {
+        let Some([x, z, om, wet, cov]) =
+            nc_vars(&f, ["x", "z", "omega", "wet_fraction", "coverage"])
+        else {
             continue;
         };
         if x.len() < 2 || x0 < x[0] || x0 > x[x.len() - 1] {
