@@ -530,7 +530,24 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
                 "first overturning at x = {xb:.3} m, depth {db:.3} m; H_b (last gauge before it) = {hb:.4} m; ξ_b = {xi:.3}: {kind}\n"
             );
         }
-        None => md.push_str("no breaking event detected in the analysis window\n\n"),
+        None => {
+            md.push_str("no breaking event detected in the analysis window");
+            // How far the waves got from breaking: the largest H/d on the slope against the
+            // depth-limited breaker index of solitary-wave theory, H/d ≈ 0.78 (McCowan 1894).
+            if let Some([x, d, h, _]) = rep
+                .shoaling
+                .iter()
+                .copied()
+                .max_by(|a, b| (a[2] / a[1]).total_cmp(&(b[2] / b[1])))
+            {
+                let _ = write!(
+                    md,
+                    "; the largest H/d at the slope gauges is {:.2} (H = {h:.4} m at x = {x:.2} m, d = {d:.3} m), against the depth-limited breaker index of about 0.78",
+                    h / d
+                );
+            }
+            md.push_str("\n\n");
+        }
     }
     if let Some(e) = &rep.event {
         let _ = writeln!(

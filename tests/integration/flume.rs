@@ -125,6 +125,18 @@ fn test_flume_report_on_synthetic_linear_waves() {
         "{text}"
     );
     assert!(dir.path().join("report_waves.nc").exists());
+    // No breaker: (d) says how far the waves got, the largest H/d on the slope (here the last
+    // gauge, 14.5 m, d = 0.15 m, where shoaling makes H largest and d least).
+    std::fs::write(an.join("summary.json"), r#"{"breaking": null}"#).unwrap();
+    let text =
+        std::fs::read_to_string(sphflume::analysis::flume_report::write(dir.path(), &[]).unwrap())
+            .unwrap();
+    let want = format!(
+        "no breaking event detected in the analysis window; the largest H/d at the slope gauges is {:.2} (H = {:.4} m at x = 14.50 m",
+        height(14.5) / 0.15,
+        height(14.5)
+    );
+    assert!(text.contains(&want), "{want}\n{text}");
 }
 
 /// A splash-down frame (`breaking.nc`) and a time mean (`mean_g.nc`) with the same synthetic
