@@ -45,6 +45,10 @@ pub enum Command {
         /// Continue the interrupted run in DIR from its checkpoint (outputs continue in DIR).
         #[arg(long, value_name = "DIR")]
         resume: Option<PathBuf>,
+        /// With --resume: end at this simulated time (s) instead of the scene's `time.end`
+        /// (extend the run, or close it early with its means and report).
+        #[arg(long, value_name = "SECONDS", requires = "resume")]
+        end: Option<f64>,
     },
     /// Validate a scene and print the resolved parameters without running it.
     Check {
@@ -140,6 +144,7 @@ pub fn run(cli: Cli) -> Result<()> {
             sets,
             checkpoint_every,
             resume,
+            end,
         } => {
             if let Some(c) = checkpoint_every {
                 if !(c.is_finite() && c > 0.0) {
@@ -150,7 +155,10 @@ pub fn run(cli: Cli) -> Result<()> {
                 }
             }
             let (start, out) = match resume {
-                Some(dir) => (sphflume::job::Start::Resume, dir),
+                Some(dir) => (
+                    end.map_or(sphflume::job::Start::Resume, sphflume::job::Start::ResumeTo),
+                    dir,
+                ),
                 None => (
                     sphflume::job::Start::Fresh(Box::new(load(scene.as_deref(), &sets)?)),
                     out,

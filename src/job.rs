@@ -36,6 +36,9 @@ pub enum Start {
     Fresh(Box<Resolved>),
     /// Continue the run whose checkpoint is in the job directory.
     Resume,
+    /// Continue it, but end at this simulated time (s) instead of the stored `time.end`:
+    /// extend a run, or close one early with its end-of-run products (means, report).
+    ResumeTo(Real),
 }
 
 /// Job settings.
@@ -70,15 +73,18 @@ pub fn run(
     let ck_path = out.join(CHECKPOINT);
     let (resolved, ck) = match start {
         Start::Fresh(r) => (*r, None),
-        Start::Resume => {
+        Start::Resume | Start::ResumeTo(_) => {
             let ck = Checkpoint::read(&ck_path).map_err(|e| {
                 JobError::Input(format!(
                     "{e} (allowed: a directory left by an interrupted or checkpointed run)"
                 ))
             })?;
-            let r: Resolved = toml::from_str(&ck.scene).map_err(|e| {
+            let mut r: Resolved = toml::from_str(&ck.scene).map_err(|e| {
                 JobError::Input(format!("{}: stored scene: {e}", ck_path.display()))
             })?;
+            if let Start::ResumeTo(end) = start {
+                set_end(&mut r, end, ck.solver.t)?;
+            }
             if ck.version != crate::VERSION {
                 tracing::warn!(
                     "{} was written by sphflume {}, this is {}: the continuation need not be bitwise identical",
@@ -97,6 +103,9 @@ pub fn run(
         if ck_path.exists() {
             std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
         }
+    }
+    if ck.as_ref().is_none_or(|c| c.scene != scene_toml) {
+        // A new run, or a resumed one whose end was moved: the scene as it will run.
         let p = out.join("resolved.toml");
         crate::output::write_atomic(&p, scene_toml.as_bytes()).map_err(io(&p))?;
     }
@@ -185,6 +194,36 @@ pub fn run(
         }
     }
     Ok(Outcome { summary, sim })
+}
+
+/// Move a resumed run's end to `end`, not before the checkpoint's time `t_ck`. A time-average
+/// window reaching past `end` is cut to the whole periods before it; those must still hold
+/// every sample already taken (the accumulators cannot give samples back).
+fn set_end(r: &mut Resolved, end: Real, t_ck: Real) -> Result<(), JobError> {
+    if !(end.is_finite() && end >= t_ck) {
+        return Err(JobError::Input(format!(
+            "--end = {end}: allowed from the checkpoint's time t = {t_ck:.6} s on"
+        )));
+    }
+    r.scene.time.end = end;
+    if let Some(a) = r.scene.analysis.as_mut().and_then(|a| a.average.as_mut()) {
+        if a.end() > end + 1e-9 {
+            let whole = ((end - a.start) / a.period + 1e-9).floor();
+            let cut_end = a.start + whole * a.period;
+            if whole < 1.0 || cut_end < t_ck - 1e-9 {
+                let whole_taken = ((t_ck - a.start) / a.period - 1e-9).ceil().max(1.0);
+                // Rounded to the ns: a sum of decimal seconds is not one itself.
+                let least = ((a.start + whole_taken * a.period) * 1e9).round() / 1e9;
+                return Err(JobError::Input(format!(
+                    "--end = {end}: analysis.average (from {} s, periods of {} s) would end before \
+                     the samples already taken up to t = {t_ck:.6} s; allowed: --end ≥ {least} s",
+                    a.start, a.period
+                )));
+            }
+            a.periods = whole as u32;
+        }
+    }
+    Ok(())
 }
 
 /// The checkpoint entry (beside the sinks' states) holding the wall time (s) and the number

@@ -92,6 +92,10 @@ fn test_bad_scene_exits_2_naming_file_field_and_range() {
         .unwrap();
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/scene.toml"));
+    // A new end time belongs to a resumed run only.
+    let end = sphflume().args(["run", "--end", "5"]).output().unwrap();
+    assert_eq!(end.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&end.stderr).contains("--resume"));
 }
 
 /// The README's main job: `sphflume run` without a scene runs the embedded flume quick start.

@@ -281,6 +281,66 @@ fn test_turbulence_fields_survive_a_restart() {
 }
 
 #[test]
+fn test_resume_to_an_earlier_end_gives_the_shorter_run() {
+    // `run --resume DIR --end T`: a run stopped on its way to 0.3 s and resumed to end at
+    // 0.15 s holds the bits of a run set to end at 0.15 s from the start, its time-average
+    // window (0.05 s + 2 × 0.1 s) cut to the one whole period before the new end.
+    let base = tempfile::tempdir().unwrap();
+    let (a, b) = (base.path().join("a"), base.path().join("b"));
+    let short: Vec<&str> = SETS
+        .iter()
+        .copied()
+        .chain(["time.end=0.15", "analysis.average.periods=1"])
+        .collect();
+    let full = run_to_end(&a, &short);
+    let stop = AtomicBool::new(false);
+    let stop_at = full.summary.steps / 2;
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: Some(&stop),
+    };
+    let text = format!("{DAM}\n{ANALYSIS}");
+    let first = job::run(
+        Start::Fresh(Box::new(scene(&text, SETS))),
+        &opts,
+        &mut |s: &Simulation| {
+            if s.step == stop_at {
+                stop.store(true, Ordering::SeqCst);
+            }
+        },
+    )
+    .unwrap();
+    assert!(first.summary.interrupted);
+    let t_ck = first.sim.t;
+    assert!(t_ck < 0.15, "stopped at {t_ck}");
+    let opts = Options {
+        out: b.clone(),
+        checkpoint_every: None,
+        stop: None,
+    };
+    // An end before the checkpoint, or one that would cut the average below the samples
+    // already taken, is refused with the allowed range, and the checkpoint is kept.
+    for (end, says) in [(0.5 * t_ck, "checkpoint's time"), (0.1, "--end ≥ 0.15")] {
+        let Err(e) = job::run(Start::ResumeTo(end), &opts, &mut |_| {}) else {
+            panic!("resumed to end at {end}")
+        };
+        assert!(matches!(e, job::JobError::Input(_)), "{e}");
+        assert!(e.to_string().contains(says), "{e}");
+        assert!(b.join(CHECKPOINT).exists());
+    }
+    let second = job::run(Start::ResumeTo(0.15), &opts, &mut |_| {}).unwrap();
+    assert!(!second.summary.interrupted);
+    assert_eq!(
+        first.summary.steps + second.summary.steps,
+        full.summary.steps
+    );
+    assert_eq!(second.sim.fluid, full.sim.fluid, "final particles");
+    assert!(b.join("analysis/mean_tank.nc").exists());
+    assert_same_outputs(&a, &b);
+}
+
+#[test]
 fn test_resume_without_checkpoint_is_bad_input() {
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("keep.txt"), "x").unwrap();
