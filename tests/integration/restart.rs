@@ -62,6 +62,33 @@ fn run_to_end(dir: &Path, sets: &[&str]) -> job::Outcome {
     job::run(Start::Fresh(Box::new(r)), &opts, &mut |_| {}).unwrap()
 }
 
+/// A fresh run of the analysis dam break in `dir`, stopped after step `stop_at` (it writes
+/// its checkpoint then, and every `checkpoint_every` simulated seconds before).
+fn run_stopped_at(
+    dir: &Path,
+    sets: &[&str],
+    stop_at: u64,
+    checkpoint_every: Option<f64>,
+) -> job::Outcome {
+    let stop = AtomicBool::new(false);
+    let text = format!("{DAM}\n{ANALYSIS}");
+    let opts = Options {
+        out: dir.to_path_buf(),
+        checkpoint_every,
+        stop: Some(&stop),
+    };
+    job::run(
+        Start::Fresh(Box::new(scene(&text, sets))),
+        &opts,
+        &mut |s: &Simulation| {
+            if s.step == stop_at {
+                stop.store(true, Ordering::SeqCst);
+            }
+        },
+    )
+    .unwrap()
+}
+
 /// Every file of `a` has a twin in `b` with the same content (NetCDF: every variable's bits;
 /// HDF5: every frame; else bytes).
 pub fn assert_same_outputs(a: &Path, b: &Path) {
@@ -161,24 +188,8 @@ fn test_stopped_and_resumed_run_is_bitwise_identical() {
     );
 
     // Stop between frames and off the reorder cycle, mid-way through the averaging window.
-    let stop = AtomicBool::new(false);
     let stop_at = full.summary.steps / 2 + 3;
-    let text = format!("{DAM}\n{ANALYSIS}");
-    let opts = Options {
-        out: b.clone(),
-        checkpoint_every: Some(0.07),
-        stop: Some(&stop),
-    };
-    let first = job::run(
-        Start::Fresh(Box::new(scene(&text, SETS))),
-        &opts,
-        &mut |s: &Simulation| {
-            if s.step == stop_at {
-                stop.store(true, Ordering::SeqCst);
-            }
-        },
-    )
-    .unwrap();
+    let first = run_stopped_at(&b, SETS, stop_at, Some(0.07));
     assert!(first.summary.interrupted);
     assert_eq!(first.sim.step, stop_at);
     assert!(
@@ -235,24 +246,7 @@ fn assert_restart_is_exact(extra: &[&str]) -> job::Outcome {
     let base = tempfile::tempdir().unwrap();
     let (a, b) = (base.path().join("a"), base.path().join("b"));
     let full = run_to_end(&a, &sets);
-    let stop = AtomicBool::new(false);
-    let stop_at = full.summary.steps / 3;
-    let text = format!("{DAM}\n{ANALYSIS}");
-    let opts = Options {
-        out: b.clone(),
-        checkpoint_every: None,
-        stop: Some(&stop),
-    };
-    job::run(
-        Start::Fresh(Box::new(scene(&text, &sets))),
-        &opts,
-        &mut |s: &Simulation| {
-            if s.step == stop_at {
-                stop.store(true, Ordering::SeqCst);
-            }
-        },
-    )
-    .unwrap();
+    run_stopped_at(&b, &sets, full.summary.steps / 3, None);
     let opts = Options {
         out: b.clone(),
         checkpoint_every: None,
@@ -293,24 +287,7 @@ fn test_resume_to_an_earlier_end_gives_the_shorter_run() {
         .chain(["time.end=0.15", "analysis.average.periods=1"])
         .collect();
     let full = run_to_end(&a, &short);
-    let stop = AtomicBool::new(false);
-    let stop_at = full.summary.steps / 2;
-    let opts = Options {
-        out: b.clone(),
-        checkpoint_every: None,
-        stop: Some(&stop),
-    };
-    let text = format!("{DAM}\n{ANALYSIS}");
-    let first = job::run(
-        Start::Fresh(Box::new(scene(&text, SETS))),
-        &opts,
-        &mut |s: &Simulation| {
-            if s.step == stop_at {
-                stop.store(true, Ordering::SeqCst);
-            }
-        },
-    )
-    .unwrap();
+    let first = run_stopped_at(&b, SETS, full.summary.steps / 2, None);
     assert!(first.summary.interrupted);
     let t_ck = first.sim.t;
     assert!(t_ck < 0.15, "stopped at {t_ck}");
