@@ -454,28 +454,36 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
         .map(|q| smooth(&probes.probe_series(q), PRESSURE_WINDOW))
         .collect();
     let plateau: Vec<Real> = p.iter().map(|s| window_mean(s, 3.5, 5.5)).collect();
-    // Sensor 4 (y = 80 mm = 0.267H) is also Buchner's P1.
+    // DB-4, Buchner's P1, at 0.2H (PySPH's placement; README, "Where Buchner's P1 sits").
     out.push(
-        "DB-4 P1 (y = 0.267H) onset τ, p > 0.2",
-        onset(&p[3], 0.2),
+        "DB-4 P1 (y = 0.2H) onset τ, p > 0.2",
+        onset(&p[4], 0.2),
         "τ",
     );
-    let (tp, pk) = window_max(&p[3], 0.0, 3.5);
-    out.push("DB-4 P1 first peak (τ < 3.5)", pk, "p/ρgH");
-    out.push("P1 first peak τ", tp, "τ");
-    out.push("DB-4 P1 plateau mean τ 3.5–5.5", plateau[3], "p/ρgH");
+    let (tp, pk) = window_max(&p[4], 0.0, 3.5);
+    out.push("DB-4 P1 (y = 0.2H) first peak (τ < 3.5)", pk, "p/ρgH");
+    out.push("P1 (y = 0.2H) first peak τ", tp, "τ");
+    out.push(
+        "DB-4 P1 (y = 0.2H) plateau mean τ 3.5–5.5",
+        plateau[4],
+        "p/ρgH",
+    );
+    // The same metrics at 0.267H (TrixiParticles' placement, Lobovsky's sensor 4): reported.
+    out.push("0.267H (80 mm) onset τ, p > 0.2", onset(&p[3], 0.2), "τ");
+    out.push(
+        "0.267H (80 mm) first peak (τ < 3.5)",
+        window_max(&p[3], 0.0, 3.5).1,
+        "p/ρgH",
+    );
     out.push(
         "DB-5 sensor 1 (3 mm) onset τ, p > 0.1",
         onset(&p[0], 0.1),
         "τ",
     );
-    out.push(
-        "DB-5 sensor 3 (30 mm) plateau mean τ 3.5–5.5",
-        plateau[2],
-        "p/ρgH",
-    );
-    // Report only: the plateau profile against the experiment and against a published 2D
-    // computation (README, "The far-wall plateau"), and at PySPH's P1 height.
+    // The plateau profile: against the 2D computation (gated for sensors 3 and 4, DB-5) and
+    // against the experiment (reported: the 2D–3D gap, README).
+    // Lobovsky's event 5 (TNL-SPH); sensor 2's file is not among the references.
+    let lobovsky = [Some(LOB_S1), None, Some(LOB_S3), Some(LOB_S4)];
     for (q, name) in [
         "sensor 1 (3 mm)",
         "sensor 2 (15 mm)",
@@ -487,21 +495,23 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
     {
         let theirs = window_mean(&read_dat(DECOURCY[q]), 3.5, 5.5);
         out.push(
+            &format!("{name} plateau mean τ 3.5–5.5"),
+            plateau[q],
+            "p/ρgH",
+        );
+        out.push(
             &format!("{name} plateau / De Courcy 2024 (2D δ-SPH) − 1"),
             plateau[q] / theirs - 1.0,
             "relative",
         );
+        if let Some(exp) = lobovsky[q] {
+            out.push(
+                &format!("{name} plateau / Lobovsky 2014 (experiment) − 1"),
+                plateau[q] / window_mean(&read_dat(exp), 3.5, 5.5) - 1.0,
+                "relative",
+            );
+        }
     }
-    out.push(
-        "sensor 1 (3 mm) plateau mean τ 3.5–5.5",
-        plateau[0],
-        "p/ρgH",
-    );
-    out.push(
-        "P1 at 0.2H (60 mm, PySPH's probe) plateau mean τ 3.5–5.5",
-        plateau[4],
-        "p/ρgH",
-    );
     out.push("sensor 1 peak", window_max(&p[0], 0.0, 3.5).1, "p/ρgH");
     out.push("sensor 3 peak", window_max(&p[2], 0.0, 3.5).1, "p/ρgH");
     let (t2, p2) = window_max(&p[3], 5.0, 7.0);
@@ -535,6 +545,19 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
     };
     out.figures.push(Figure {
         stem: "pressure_P1".into(),
+        title: "Far-wall pressure at y = 0.2H (Buchner's P1)".into(),
+        axes: ["τ = t √(g/H)".into(), "p / ρgH".into()],
+        series: vec![
+            ("sphflume".into(), thin(p[4].clone()), false),
+            (
+                "Buchner 2002 P1 (PySPH digitisation)".into(),
+                read_dat(BUCHNER),
+                true,
+            ),
+        ],
+    });
+    out.figures.push(Figure {
+        stem: "pressure_sensor4".into(),
         title: "Far-wall pressure at y = 80 mm (0.267H)".into(),
         axes: ["τ = t √(g/H)".into(), "p / ρgH".into()],
         series: vec![
@@ -545,9 +568,9 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
                 false,
             ),
             (
-                "Buchner 2002 P1 (PySPH digitisation)".into(),
-                read_dat(BUCHNER),
-                true,
+                "De Courcy 2024 (2D δ-SPH)".into(),
+                thin(read_dat(DECOURCY[3])),
+                false,
             ),
         ],
     });
