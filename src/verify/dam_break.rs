@@ -434,6 +434,7 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
     sets.extend_from_slice(extra);
     // Lobovsky's sensors 1–4, then 0.2H = 60 mm, where PySPH samples Buchner's P1.
     let heights = [0.003, 0.015, 0.03, 0.08, 0.06];
+    let (sensor4, p1) = (3, 4);
     let gauges = vec![0.3, 0.865, 1.114, 1.3625];
     let mut probes = WallProbes {
         height: h,
@@ -457,22 +458,26 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
     // DB-4, Buchner's P1, at 0.2H (PySPH's placement; README, "Where Buchner's P1 sits").
     out.push(
         "DB-4 P1 (y = 0.2H) onset τ, p > 0.2",
-        onset(&p[4], 0.2),
+        onset(&p[p1], 0.2),
         "τ",
     );
-    let (tp, pk) = window_max(&p[4], 0.0, 3.5);
+    let (tp, pk) = window_max(&p[p1], 0.0, 3.5);
     out.push("DB-4 P1 (y = 0.2H) first peak (τ < 3.5)", pk, "p/ρgH");
     out.push("P1 (y = 0.2H) first peak τ", tp, "τ");
     out.push(
         "DB-4 P1 (y = 0.2H) plateau mean τ 3.5–5.5",
-        plateau[4],
+        plateau[p1],
         "p/ρgH",
     );
     // The same metrics at 0.267H (TrixiParticles' placement, Lobovsky's sensor 4): reported.
-    out.push("0.267H (80 mm) onset τ, p > 0.2", onset(&p[3], 0.2), "τ");
+    out.push(
+        "0.267H (80 mm) onset τ, p > 0.2",
+        onset(&p[sensor4], 0.2),
+        "τ",
+    );
     out.push(
         "0.267H (80 mm) first peak (τ < 3.5)",
-        window_max(&p[3], 0.0, 3.5).1,
+        window_max(&p[sensor4], 0.0, 3.5).1,
         "p/ρgH",
     );
     out.push(
@@ -514,7 +519,7 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
     }
     out.push("sensor 1 peak", window_max(&p[0], 0.0, 3.5).1, "p/ρgH");
     out.push("sensor 3 peak", window_max(&p[2], 0.0, 3.5).1, "p/ρgH");
-    let (t2, p2) = window_max(&p[3], 5.0, 7.0);
+    let (t2, p2) = window_max(&p[sensor4], 5.0, 7.0);
     out.push("sensor 4 second-impact peak (τ 5–7)", p2, "p/ρgH");
     out.push("sensor 4 second-impact τ", t2, "τ");
     for (q, name) in [(1, "H2"), (2, "H3"), (3, "H4")] {
@@ -548,7 +553,7 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
         title: "Far-wall pressure at y = 0.2H (Buchner's P1)".into(),
         axes: ["τ = t √(g/H)".into(), "p / ρgH".into()],
         series: vec![
-            ("sphflume".into(), thin(p[4].clone()), false),
+            ("sphflume".into(), thin(p[p1].clone()), false),
             (
                 "Buchner 2002 P1 (PySPH digitisation)".into(),
                 read_dat(BUCHNER),
@@ -561,7 +566,7 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
         title: "Far-wall pressure at y = 80 mm (0.267H)".into(),
         axes: ["τ = t √(g/H)".into(), "p / ρgH".into()],
         series: vec![
-            ("sphflume".into(), thin(p[3].clone()), false),
+            ("sphflume".into(), thin(p[sensor4].clone()), false),
             (
                 "Lobovsky 2014 sensor 4 (event 5)".into(),
                 thin(read_dat(LOB_S4)),
@@ -569,7 +574,7 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
             ),
             (
                 "De Courcy 2024 (2D δ-SPH)".into(),
-                thin(read_dat(DECOURCY[3])),
+                thin(read_dat(DECOURCY[sensor4])),
                 false,
             ),
         ],
