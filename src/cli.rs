@@ -1,7 +1,7 @@
 //! Command line: `sphflume run | check | verify | analyze | interpolate | compare`.
+use crate::cli_progress::{ProgressMode, Ticker};
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
 use sphflume::scene;
 use sphflume::solver::{Simulation, SolverError};
 use sphflume::verify;
@@ -11,9 +11,12 @@ use std::path::{Path, PathBuf};
 #[derive(Parser, Debug)]
 #[command(name = "sphflume", version = sphflume::VERSION, about)]
 pub struct Cli {
-    /// Less output (warnings and errors only).
+    /// Errors only: no progress, no tables.
     #[arg(short, long, global = true)]
     pub quiet: bool,
+    /// Off a terminal (a batch job's log), one progress line every this many seconds.
+    #[arg(long, global = true, value_name = "SECONDS", default_value_t = 60.0)]
+    pub progress_every: f64,
     /// More output (-v debug, -vv trace).
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     pub verbose: u8,
@@ -33,9 +36,14 @@ pub enum Command {
         /// Scene file (TOML). Omit to run the embedded default scene.
         #[arg(conflicts_with = "resume")]
         scene: Option<PathBuf>,
-        /// Output directory (created; existing outputs in it are replaced).
+        /// Output directory (created; a finished run's outputs in it are replaced, an
+        /// interrupted run's checkpoint is refused unless --force).
         #[arg(long, default_value = "out", conflicts_with = "resume")]
         out: PathBuf,
+        /// Start afresh in a directory that holds an interrupted run's checkpoint (the
+        /// checkpoint is kept as checkpoint.superseded-N.bin).
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
         /// Override a scene value, e.g. `--set fluid.spacing=0.02` (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
         sets: Vec<String>,
@@ -131,6 +139,17 @@ pub enum CliError {
 
 /// Run the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
+    if !(cli.progress_every.is_finite() && cli.progress_every > 0.0) {
+        return Err(CliError::Input(anyhow::anyhow!(
+            "--progress-every = {}: allowed a positive number of seconds",
+            cli.progress_every
+        ))
+        .into());
+    }
+    let mode = ProgressMode {
+        quiet: cli.quiet,
+        every: cli.progress_every,
+    };
     if let Some(n) = cli.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -145,6 +164,7 @@ pub fn run(cli: Cli) -> Result<()> {
             checkpoint_every,
             resume,
             end,
+            force,
         } => {
             if let Some(c) = checkpoint_every {
                 if !(c.is_finite() && c > 0.0) {
@@ -164,24 +184,37 @@ pub fn run(cli: Cli) -> Result<()> {
                     out,
                 ),
             };
-            run_scene(start, &out, checkpoint_every, cli.quiet)
+            run_scene(start, &out, checkpoint_every, force, mode)
         }
         Command::Check { scene, sets } => {
             let r = load(scene.as_deref(), &sets)?;
             print!("{}", r.to_toml());
+            let e = sphflume::job::memory::MemoryEstimate::of(&r);
+            println!("# {}", e.describe());
+            if let Some(avail) = sphflume::job::memory::machine_memory() {
+                println!("# this machine: {}", sphflume::job::memory::human(avail));
+            }
             Ok(())
         }
         Command::Analyze { file, input, out } => {
-            let summary =
-                sphflume::analysis::driver::analyze_file(&file, input.as_deref(), out.as_deref())
-                    .map_err(|e| {
-                    if e.is_input() {
-                        anyhow::Error::new(CliError::Input(anyhow::Error::new(e)))
-                    } else {
-                        anyhow::Error::new(e)
-                    }
-                })?;
-            println!("{}", serde_json::to_string_pretty(&summary)?);
+            let mut tick = Ticker::new(mode, "analyze");
+            let summary = sphflume::analysis::driver::analyze_file_with(
+                &file,
+                input.as_deref(),
+                out.as_deref(),
+                &mut |k, n| tick.update(k as f64 / n.max(1) as f64, || format!("frame {k} of {n}")),
+            )
+            .map_err(|e| {
+                if e.is_input() {
+                    anyhow::Error::new(CliError::Input(anyhow::Error::new(e)))
+                } else {
+                    anyhow::Error::new(e)
+                }
+            })?;
+            tick.finish();
+            if !mode.quiet {
+                println!("{}", serde_json::to_string_pretty(&summary)?);
+            }
             Ok(())
         }
         Command::Interpolate(args) => crate::cli_analysis::interpolate(args),
@@ -232,13 +265,19 @@ pub fn run(cli: Cli) -> Result<()> {
                         .map_err(|e| CliError::Input(anyhow::Error::new(e)))?;
                 }
             }
+            let started = std::time::Instant::now();
             let suite = verify::run_suite(tier, case.as_deref(), &sets, false, &mut |name| {
-                tracing::info!("verifying {name}")
+                if !mode.quiet {
+                    tracing::info!(
+                        "verify progress: {name}, elapsed {:.0} s",
+                        started.elapsed().as_secs_f64()
+                    )
+                }
             });
             verify::write_report(&report, tier, &suite)
                 .with_context(|| format!("writing report to {}", report.display()))?;
             for r in &suite.results {
-                for m in &r.metrics {
+                for m in r.metrics.iter().filter(|m| !mode.quiet || !m.pass) {
                     println!(
                         "{:<5} {:<18} {:<22} {:<6} {:<58} {:>11.4e} {}",
                         if m.pass { "pass" } else { "FAIL" },
@@ -250,18 +289,20 @@ pub fn run(cli: Cli) -> Result<()> {
                         m.allowed()
                     );
                 }
-                if let Some(n) = &r.note {
+                if let Some(n) = r.note.as_ref().filter(|_| !mode.quiet) {
                     println!("      {:<18} {:<22} {n}", r.case, r.resolution);
                 }
                 if let Some(e) = &r.error {
                     println!("FAIL  {:<18} {:<22} run stopped: {e}", r.case, r.resolution);
                 }
-                println!(
-                    "      {:<18} {:<22} {} particles, {} steps, {:.1} s",
-                    r.case, r.resolution, r.particles, r.steps, r.wall_seconds
-                );
+                if !mode.quiet {
+                    println!(
+                        "      {:<18} {:<22} {} particles, {} steps, {:.1} s",
+                        r.case, r.resolution, r.particles, r.steps, r.wall_seconds
+                    );
+                }
             }
-            for (c, m) in &suite.trends {
+            for (c, m) in suite.trends.iter().filter(|(_, m)| !mode.quiet || !m.pass) {
                 println!(
                     "{:<5} {:<18} {:<22} {:<6} {:<58} {:>11.4e} < 1",
                     if m.pass { "pass" } else { "FAIL" },
@@ -272,7 +313,9 @@ pub fn run(cli: Cli) -> Result<()> {
                     m.value
                 );
             }
-            println!("report: {}", report.join("report.md").display());
+            if !mode.quiet {
+                println!("report: {}", report.join("report.md").display());
+            }
             if suite.pass() {
                 Ok(())
             } else {
@@ -293,7 +336,8 @@ fn run_scene(
     start: sphflume::job::Start,
     out: &Path,
     checkpoint_every: Option<f64>,
-    quiet: bool,
+    force: bool,
+    mode: ProgressMode,
 ) -> Result<()> {
     use sphflume::job::{self, JobError};
     use std::sync::atomic::AtomicBool;
@@ -306,40 +350,37 @@ fn run_scene(
             .and_then(|_| signal_hook::flag::register(sig, Arc::clone(&stop)))
             .context("installing the signal handlers")?;
     }
-    let bar = if quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(1000)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
-            .expect("valid template"),
-    );
+    let mut tick = Ticker::new(mode, "run");
     let started = std::time::Instant::now();
     let mut step0 = None;
     let opts = job::Options {
         out: out.to_path_buf(),
         checkpoint_every,
         stop: Some(&stop),
+        force,
     };
     tracing::info!(out = %out.display(), "running");
     let result = job::run(start, &opts, &mut |s: &Simulation| {
         let s0 = *step0.get_or_insert(s.step.saturating_sub(1));
-        if s.step % 20 == 0 {
+        if s.step.is_multiple_of(20) {
             let t_end = s.resolved.scene.time.end;
             let n = s.fluid.len();
-            bar.set_position((1000.0 * s.t / t_end) as u64);
-            let pps = (s.step - s0) as f64 * n as f64 / started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!(
-                "{:.4}/{t_end} s, Δt {:.2e} s, {n} particles, {:.2e} particle-steps/s",
-                s.t, s.dt, pps
-            ));
+            tick.update(s.t / t_end, || {
+                let pps =
+                    (s.step - s0) as f64 * n as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                format!(
+                    "t = {:.4}/{t_end} s, Δt {:.2e} s, {n} particles, {:.2e} particle-steps/s",
+                    s.t, s.dt, pps
+                )
+            });
         }
     });
-    bar.finish_and_clear();
+    tick.finish();
     match result {
         Ok(job::Outcome { summary: sum, sim }) => {
-            eprintln!("{}", sim.counters.table());
+            if !mode.quiet {
+                eprintln!("{}", sim.counters.table());
+            }
             if sum.interrupted {
                 return Err(CliError::Interrupted {
                     t: sim.t,

@@ -2,6 +2,7 @@
 //! (2: bad input, 1: failed run, 130: interrupted with a checkpoint).
 mod cli;
 mod cli_analysis;
+mod cli_progress;
 
 use clap::Parser;
 use tracing_subscriber::EnvFilter;
@@ -9,7 +10,7 @@ use tracing_subscriber::EnvFilter;
 fn main() {
     let args = cli::Cli::parse();
     let level = match (args.quiet, args.verbose) {
-        (true, _) => "warn",
+        (true, _) => "error",
         (false, 0) => "info",
         (false, 1) => "debug",
         _ => "trace",

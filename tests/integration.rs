@@ -9,6 +9,7 @@ mod integration {
     mod neighbours;
     mod operators;
     mod periodic;
+    mod reliability;
     mod restart;
     mod scene_input;
     mod snapshots;

@@ -535,7 +535,7 @@ pub fn read_vtu(path: &Path, rule: VolumeRule) -> Result<Cloud, ReadError> {
         .points
         .cast_into::<f64>()
         .ok_or_else(|| format_err(path, "Points", "numeric coordinates", "another type"))?;
-    if pts.len() % 3 != 0 {
+    if !pts.len().is_multiple_of(3) {
         return Err(format_err(
             path,
             "Points",

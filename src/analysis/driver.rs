@@ -177,6 +177,16 @@ pub fn analyze_file(
     input: Option<&Path>,
     out: Option<&Path>,
 ) -> Result<Summary, AnalyzeError> {
+    analyze_file_with(path, input, out, &mut |_, _| {})
+}
+
+/// [`analyze_file`], calling `progress(k, n)` before frame k of n.
+pub fn analyze_file_with(
+    path: &Path,
+    input: Option<&Path>,
+    out: Option<&Path>,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Summary, AnalyzeError> {
     let file = load_file(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     if input.is_none() && file.input.path.as_os_str().is_empty() {
@@ -196,6 +206,14 @@ pub fn analyze_file(
         },
         Path::to_path_buf,
     );
+    // One process per output directory, as for `run`.
+    let _lock = std::fs::create_dir_all(&out)
+        .map_err(|e| e.to_string())
+        .and_then(|_| crate::output::lock::DirLock::acquire(&out).map_err(|e| e.to_string()))
+        .map_err(|message| AnalyzeError::File {
+            path: out.clone(),
+            message,
+        })?;
     let source = Source::open(
         &input,
         &file.input.columns,
@@ -232,6 +250,7 @@ pub fn analyze_file(
     let mut an = Analyzer::new(file.analysis.clone(), ctx).map_err(wrap)?;
     let mut cloud = first;
     for k in 0..source.len() {
+        progress(k, source.len());
         if k > 0 {
             cloud = source.frame(k, &input)?;
         }

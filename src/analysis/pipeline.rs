@@ -407,7 +407,7 @@ impl Analyzer {
 
     fn instantaneous_due(&self) -> bool {
         let every = self.spec.instantaneous_every.unwrap_or(1);
-        every > 0 && self.summary.frames % every == 0
+        every > 0 && self.summary.frames.is_multiple_of(every)
     }
 
     /// Process one frame.

@@ -109,7 +109,7 @@ impl FrameSink for DiagnosticsCsv {
             out.flush()
                 .map_err(|e| format!("{}: {e}", self.tmp.display()))?;
             drop(out);
-            std::fs::rename(&self.tmp, &self.path)
+            crate::snapshot::commit_part(&self.tmp, &self.path)
                 .map_err(|e| format!("{}: {e}", self.path.display()))?;
         }
         Ok(())

@@ -50,6 +50,11 @@ fn diverging(v: Real) -> RGBColor {
 
 type DrawResult = Result<(), String>;
 
+/// Name the file in a drawing error (a full disk shows up as a backend error).
+fn at(path: &Path) -> impl Fn(String) -> String + '_ {
+    move |m| format!("{}: {m}", path.display())
+}
+
 fn e<E: std::fmt::Debug>(x: E) -> String {
     format!("figure: {x:?}")
 }
@@ -185,7 +190,8 @@ pub fn vorticity_map(
         u,
         w,
         title,
-    )?;
+    )
+    .map_err(at(&png))?;
     draw_map(
         SVGBackend::new(&svg, (w_px, h_px)).into_drawing_area(),
         g,
@@ -193,7 +199,8 @@ pub fn vorticity_map(
         u,
         w,
         title,
-    )?;
+    )
+    .map_err(at(&svg))?;
     rename_into_place(stem)
 }
 
@@ -206,7 +213,7 @@ fn tmp_names(stem: &Path) -> [std::path::PathBuf; 2] {
 fn rename_into_place(stem: &Path) -> DrawResult {
     for (tmp, e) in tmp_names(stem).iter().zip(["png", "svg"]) {
         let to = stem.with_extension(e);
-        std::fs::rename(tmp, &to).map_err(|err| format!("{}: {err}", to.display()))?;
+        crate::snapshot::commit_part(tmp, &to).map_err(|err| format!("{}: {err}", to.display()))?;
     }
     Ok(())
 }
@@ -312,12 +319,14 @@ pub fn surface_curves(stem: &Path, curves: &[(String, &SurfaceLine)], title: &st
         BitMapBackend::new(&png, (1000, 800)).into_drawing_area(),
         curves,
         title,
-    )?;
+    )
+    .map_err(at(&png))?;
     draw_curves(
         SVGBackend::new(&svg, (1000, 800)).into_drawing_area(),
         curves,
         title,
-    )?;
+    )
+    .map_err(at(&svg))?;
     rename_into_place(stem)
 }
 
@@ -383,12 +392,14 @@ pub fn xy_plot(stem: &Path, title: &str, axes: [&str; 2], series: &[Series]) -> 
         title,
         axes,
         series,
-    )?;
+    )
+    .map_err(at(&png))?;
     draw_xy(
         SVGBackend::new(&svg, (1000, 600)).into_drawing_area(),
         title,
         axes,
         series,
-    )?;
+    )
+    .map_err(at(&svg))?;
     rename_into_place(stem)
 }

@@ -25,7 +25,7 @@ pub fn scalar(name: &str, v: &[Real]) -> Attribute {
 fn export(vtk: Vtk, path: &Path) -> Result<(), String> {
     let tmp = part_path(path);
     export_compressed(vtk, &tmp).map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    crate::snapshot::commit_part(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// zlib level of the XML VTK files: the grids' NaN-filled dry nodes and smooth fields
@@ -35,10 +35,13 @@ pub const VTK_ZLIB_LEVEL: u32 = 1;
 
 /// Write `vtk` as zlib-compressed XML to `path` (whatever its extension).
 pub fn export_compressed(vtk: Vtk, path: &Path) -> Result<(), String> {
-    vtk.try_into_xml_format(vtkio::xml::Compressor::ZLib, VTK_ZLIB_LEVEL)
+    // Encoded in memory and written here: vtkio reports a failed write (a full disk) as a
+    // formatting error, std names the cause.
+    let xml = vtk
+        .try_into_xml_format(vtkio::xml::Compressor::ZLib, VTK_ZLIB_LEVEL)
         .map_err(|e| e.to_string())?
-        .export(path)
-        .map_err(|e| e.to_string())
+        .to_string();
+    std::fs::write(path, xml).map_err(|e| e.to_string())
 }
 
 /// Write `fields` (name, values on the grid's nodes) and the velocity vector (from the

@@ -225,7 +225,8 @@ impl NcFile {
     pub fn finish(&mut self) -> Result<(), String> {
         if let Some(f) = self.file.take() {
             f.close().map_err(|e| err(&self.tmp, "close", e))?;
-            std::fs::rename(&self.tmp, &self.path).map_err(|e| err(&self.path, "rename", e))?;
+            crate::snapshot::commit_part(&self.tmp, &self.path)
+                .map_err(|e| err(&self.path, "rename", e))?;
         }
         Ok(())
     }

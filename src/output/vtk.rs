@@ -95,7 +95,8 @@ impl VtuSeries {
         let tmp = part_path(&path);
         super::grid_vtk::export_compressed(vtk, &tmp)
             .map_err(|e| format!("{}: {e}", path.display()))?;
-        std::fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
+        crate::snapshot::commit_part(&tmp, &path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         self.entries.push((f.time, format!("vtk/{name}")));
         self.write_pvd()
     }

@@ -57,6 +57,8 @@ pub struct KEpsilon {
     pub vorticity: bool,
     /// Production and limiter from the kernel-filtered velocity gradient.
     pub filtered: bool,
+    /// Number of kernel averages the filter applies (1 unless `filter_width` widens it).
+    pub filter_passes: u32,
     /// Molecular ν (m²/s).
     pub nu: Real,
     /// 0.01 h².
@@ -82,6 +84,7 @@ impl KEpsilon {
             eps0: t.eps0,
             vorticity: t.production == Production::Vorticity,
             filtered: t.strain == StrainScale::Filtered,
+            filter_passes: Self::filter_passes(t.filter_width, h),
             nu,
             eta2: 0.01 * h * h,
             limiter: t.limiter.map(|l| LimiterCoefficients {
@@ -92,6 +95,12 @@ impl KEpsilon {
                 .length_bound
                 .map(|b| (t.c_mu.powf(0.75) / b.kappa, b.z0, 0.5 * spacing)),
         }
+    }
+
+    /// Kernel averages that make a filter of `width` (m): the support 2h is one pass and
+    /// n passes have √n times its standard deviation.
+    pub fn filter_passes(width: Option<Real>, h: Real) -> u32 {
+        width.map_or(1, |w| ((w / (2.0 * h)).powi(2).round() as u32).max(1))
     }
 
     /// ε raised, where needed, so that l = C_μ^¾ k^{3/2}/ε ≤ κ (y + z0) at wall distance `y`
@@ -180,6 +189,7 @@ mod tests {
             eps_min: 1e-300,
             production: Production::Strain,
             strain: StrainScale::Particle,
+            filter_width: None,
             c_mu: 0.09,
             sigma_k: 1.0,
             sigma_eps: 1.3,

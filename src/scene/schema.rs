@@ -340,6 +340,12 @@ pub struct Turbulence {
     /// closure would read as mean shear (docs/turbulence.md).
     #[serde(default)]
     pub strain: StrainScale,
+    /// Width of the "filtered" strain's filter (m), with `strain = "filtered"`. The kernel
+    /// average is applied n = round((width / 2h)²) times (at least once): the variances of
+    /// repeated averages add, so n passes widen one pass by √n. Default 2h, one pass. A
+    /// width fixed in metres keeps the filter's physical scale as Σ changes.
+    #[serde(default)]
+    pub filter_width: Option<Real>,
     /// C_μ. Default 0.09.
     #[serde(default = "default_c_mu")]
     pub c_mu: Real,

@@ -226,6 +226,16 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
                 );
             }
         }
+        if let Some(w) = tb.filter_width {
+            c.range(&format!("{m}.filter_width"), w, 1e-6, 1.0, "(0, 1] m");
+            if tb.strain != crate::scene::StrainScale::Filtered {
+                c.push(
+                    &format!("{m}.filter_width"),
+                    w,
+                    "only with physics.turbulence.strain = \"filtered\"",
+                );
+            }
+        }
         if let Some(b) = &tb.length_bound {
             c.range(
                 &format!("{m}.length_bound.kappa"),

@@ -150,7 +150,7 @@ impl Hdf5Writer {
     pub fn finish(&mut self) -> Result<(), SnapshotError> {
         if let Some(f) = self.file.take() {
             f.close().map_err(h5err(&self.tmp, "close"))?;
-            std::fs::rename(&self.tmp, &self.path).map_err(|e| SnapshotError::Hdf5 {
+            super::commit_part(&self.tmp, &self.path).map_err(|e| SnapshotError::Hdf5 {
                 path: self.path.clone(),
                 what: "rename".into(),
                 message: e.to_string(),

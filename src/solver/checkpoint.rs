@@ -11,7 +11,20 @@ use crate::real::{Real, Vec2};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-const MAGIC: &[u8; 16] = b"sphflume-ckpt-1\n";
+/// The file starts with `MAGIC`, then a little-endian header: the format version (u32), the
+/// FNV-1a hash of the stored scene (u64), the payload's length (u64) and its CRC-32 (u32);
+/// the payload (postcard) follows. Format 1 had the magic `sphflume-ckpt-1\n` and no header.
+const MAGIC: &[u8; 16] = b"sphflume-ckpt-2\n";
+/// The checkpoint format this build writes and reads.
+pub const FORMAT: u32 = 2;
+const HEADER: usize = MAGIC.len() + 4 + 8 + 8 + 4;
+
+/// FNV-1a (64 bit) of a scene's TOML: identifies the scene a checkpoint belongs to.
+pub fn scene_hash(scene: &str) -> u64 {
+    scene.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
 
 /// The solver's state between two steps.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,25 +74,76 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
-    /// Write atomically (temporary name, then rename): a checkpoint on disk is always whole.
+    /// Write atomically (temporary name, then a durable rename): a checkpoint on disk is
+    /// always whole, and a failed write leaves the previous one as it was.
     pub fn write(&self, path: &Path) -> Result<(), String> {
-        let mut bytes = MAGIC.to_vec();
-        bytes.extend(postcard::to_stdvec(self).map_err(|e| format!("{}: {e}", path.display()))?);
-        crate::output::write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
+        let payload = postcard::to_stdvec(self).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut head = Vec::with_capacity(HEADER);
+        head.extend_from_slice(MAGIC);
+        head.extend_from_slice(&FORMAT.to_le_bytes());
+        head.extend_from_slice(&scene_hash(&self.scene).to_le_bytes());
+        head.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        head.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+        // Header and payload written one after the other: no second copy of the payload.
+        crate::output::write_atomic_parts(path, &[&head, &payload])
+            .map_err(|e| format!("{}: {e}", path.display()))
     }
 
-    /// Read and check the magic header.
+    /// Read and check it: the magic, the format version, the length and checksum of the
+    /// payload, and that the stored scene is the one the header names. Each refusal is one
+    /// line naming the file and what is wrong.
     pub fn read(path: &Path) -> Result<Self, String> {
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bad = |what: String| format!("{}: {what}", path.display());
+        if bytes.len() >= 16 && bytes.starts_with(b"sphflume-ckpt-") && &bytes[..16] != MAGIC {
+            return Err(bad(format!(
+                "checkpoint format {:?} of another sphflume build (this one reads format {FORMAT}); \
+                 resume it with the build that wrote it",
+                String::from_utf8_lossy(&bytes[14..15])
+            )));
+        }
         if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(format!(
-                "{}: not a sphflume checkpoint (expected the header {:?})",
-                path.display(),
+            return Err(bad(format!(
+                "not a sphflume checkpoint (expected the header {:?})",
                 String::from_utf8_lossy(MAGIC).trim()
+            )));
+        }
+        if bytes.len() < HEADER {
+            return Err(bad(format!(
+                "damaged checkpoint: {} bytes, shorter than its {HEADER}-byte header",
+                bytes.len()
+            )));
+        }
+        let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
+        let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().expect("8 bytes"));
+        let format = u32_at(16);
+        if format != FORMAT {
+            return Err(bad(format!(
+                "checkpoint format {format}, this build reads format {FORMAT}"
+            )));
+        }
+        let (hash, len, crc) = (u64_at(20), u64_at(28), u32_at(36));
+        let payload = &bytes[HEADER..];
+        if payload.len() as u64 != len {
+            return Err(bad(format!(
+                "damaged checkpoint: {} bytes of payload where the header says {len} (a torn write)",
+                payload.len()
+            )));
+        }
+        let actual = crc32fast::hash(payload);
+        if actual != crc {
+            return Err(bad(format!(
+                "damaged checkpoint: CRC-32 {actual:08x} where the header says {crc:08x}"
+            )));
+        }
+        let ck: Self =
+            postcard::from_bytes(payload).map_err(|e| bad(format!("damaged checkpoint: {e}")))?;
+        if scene_hash(&ck.scene) != hash {
+            return Err(bad(
+                "damaged checkpoint: its scene is not the one its header names".into(),
             ));
         }
-        postcard::from_bytes(&bytes[MAGIC.len()..])
-            .map_err(|e| format!("{}: damaged checkpoint: {e}", path.display()))
+        Ok(ck)
     }
 
     /// The state stored for sink `name`.

@@ -5,7 +5,7 @@ pub mod counters;
 mod passes;
 mod run;
 
-pub use checkpoint::{Checkpoint, Schedule, SolverState};
+pub use checkpoint::{scene_hash, Checkpoint, Schedule, SolverState};
 pub use counters::Counters;
 pub use passes::Workspace;
 pub use run::{run, run_with, CheckpointFn, Control, FrameSink, RunSummary};
@@ -418,7 +418,7 @@ impl Simulation {
         let dt = self.time_step();
         let t0 = self.t;
         let reorder_every = self.resolved.scene.time.reorder_every.max(1) as u64;
-        if self.step > 0 && self.step % reorder_every == 0 {
+        if self.step > 0 && self.step.is_multiple_of(reorder_every) {
             self.reorder();
         }
         let leapfrog =
@@ -426,7 +426,7 @@ impl Simulation {
         let smooth_now = self
             .set
             .smoothing
-            .is_some_and(|ps| self.step % ps.every.max(1) as u64 == 0);
+            .is_some_and(|ps| self.step.is_multiple_of(ps.every.max(1) as u64));
         let st_half = self.walls.state(t0 + 0.5 * dt);
         let one_search =
             self.resolved.scene.time.one_search && !leapfrog && !self.ghosts.periodic.any();

@@ -59,6 +59,8 @@ pub struct Workspace {
     pub inv: Vec<[Real; 2]>,
     /// Velocity gradient per fluid particle (the turbulence pass's, before any filter).
     pub vgrad: Vec<Mat2>,
+    /// Scratch for the filter of `vgrad` (its last average, with `strain = "filtered"`).
+    pub vgrad_f: Vec<Mat2>,
     /// Friction velocity u_τ of the log law per fluid particle in a friction wall's first row,
     /// −1 elsewhere (empty without wall friction).
     pub u_tau: Vec<Real>,
@@ -389,40 +391,74 @@ pub fn turbulence_pass(nbrs: &NeighbourList, ws: &mut Workspace, m: &KEpsilon, w
     if !m.filtered {
         return;
     }
-    let vgrad = &vgrad[..];
-    prod.par_chunks_mut(CHUNK)
-        .zip(inv.par_chunks_mut(CHUNK))
-        .zip(nbrs.chunks.par_iter())
-        .for_each(|((prod, inv), ch)| {
-            for a in 0..ch.len() {
-                let i = ch.start + a;
-                let wi = vol[i] * w0;
-                let mut g = [
-                    [vgrad[i][0][0] * wi, vgrad[i][0][1] * wi],
-                    [vgrad[i][1][0] * wi, vgrad[i][1][1] * wi],
-                ];
-                let mut sum = wi;
-                for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
-                    let j = ch.j[q] as usize;
-                    // Ghosts carry no gradient of their own: the filter is over fluid only.
-                    if j >= n {
-                        continue;
-                    }
-                    let wj = vol[j] * ch.w[q];
-                    for (r, row) in g.iter_mut().enumerate() {
-                        row[0] += wj * vgrad[j][r][0];
-                        row[1] += wj * vgrad[j][r][1];
-                    }
-                    sum += wj;
-                }
-                for row in g.iter_mut() {
-                    row[0] /= sum;
-                    row[1] /= sum;
-                }
-                inv[a] = KEpsilon::invariants(&g);
-                prod[a] = m.production(nut[i], inv[a]);
-            }
+    // All but the last average go through the scratch buffer; the last one gives P.
+    ws.vgrad_f.resize(n, [[0.0; 2]; 2]);
+    for _ in 1..m.filter_passes {
+        kernel_average(nbrs, &ws.vol, &ws.vgrad, w0, n, &mut ws.vgrad_f);
+        std::mem::swap(&mut ws.vgrad, &mut ws.vgrad_f);
+    }
+    kernel_average(nbrs, &ws.vol, &ws.vgrad, w0, n, &mut ws.vgrad_f);
+    let nut = &ws.nut[..];
+    ws.prod
+        .par_iter_mut()
+        .zip(ws.inv.par_iter_mut())
+        .zip(ws.vgrad_f.par_iter())
+        .enumerate()
+        .for_each(|(i, ((prod, inv), g))| {
+            *inv = KEpsilon::invariants(g);
+            *prod = m.production(nut[i], *inv);
         });
+}
+
+/// One Shepard kernel average of the fluid particles' velocity gradients into `out`.
+fn kernel_average(
+    nbrs: &NeighbourList,
+    vol: &[Real],
+    vgrad: &[Mat2],
+    w0: Real,
+    n: usize,
+    out: &mut [Mat2],
+) {
+    out.par_chunks_mut(CHUNK)
+        .zip(nbrs.chunks.par_iter())
+        .for_each(|(out, ch)| average_chunk(ch, vol, vgrad, w0, n, out));
+}
+
+fn average_chunk(
+    ch: &crate::neighbours::NeighbourChunk,
+    vol: &[Real],
+    vgrad: &[Mat2],
+    w0: Real,
+    n: usize,
+    out: &mut [Mat2],
+) {
+    for (a, o) in out.iter_mut().enumerate().take(ch.len()) {
+        let i = ch.start + a;
+        let wi = vol[i] * w0;
+        let mut g = [
+            [vgrad[i][0][0] * wi, vgrad[i][0][1] * wi],
+            [vgrad[i][1][0] * wi, vgrad[i][1][1] * wi],
+        ];
+        let mut sum = wi;
+        for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
+            let j = ch.j[q] as usize;
+            // Ghosts carry no gradient of their own: the filter is over fluid only.
+            if j >= n {
+                continue;
+            }
+            let wj = vol[j] * ch.w[q];
+            for (r, row) in g.iter_mut().enumerate() {
+                row[0] += wj * vgrad[j][r][0];
+                row[1] += wj * vgrad[j][r][1];
+            }
+            sum += wj;
+        }
+        for row in g.iter_mut() {
+            row[0] /= sum;
+            row[1] /= sum;
+        }
+        *o = g;
+    }
 }
 
 /// Shepard smoothing of p − p_h; writes the smoothed p and the matching ρ into `fluid`.

@@ -9,11 +9,13 @@ pub mod hard_cases;
 pub mod k_epsilon_decay;
 pub mod kernel_convergence;
 pub mod open_channel;
+pub mod outputs;
 pub mod piston_second_order;
 pub mod piston_waves;
 pub mod poiseuille;
 pub mod reference;
 pub mod report;
+pub mod soak;
 pub mod spec;
 pub mod standing_wave;
 pub mod still_water;
@@ -362,6 +364,7 @@ pub const CASES: &[CaseDef] = &[
     k_epsilon_decay::CASE,
     open_channel::CASE,
     hard_cases::CASE,
+    soak::CASE,
 ];
 
 /// Case names.
@@ -435,12 +438,21 @@ pub fn run_suite(
 ) -> Suite {
     let ctx = Ctx { tier, sets, smoke };
     let mut suite = Suite::default();
-    for def in CASES.iter().filter(|d| case.is_none_or(|c| c == d.name)) {
+    let chosen = || CASES.iter().filter(|d| case.is_none_or(|c| c == d.name));
+    let total: usize = chosen()
+        .map(|d| CaseSpec::parse(d.name, d.spec).resolutions(tier).len())
+        .sum();
+    let mut started = 0;
+    for def in chosen() {
         let spec = CaseSpec::parse(def.name, def.spec);
         let res = spec.resolutions(tier).to_vec();
         let mut runs = Vec::new();
         for &r in &res {
-            progress(&format!("{} ({} = {r})", def.name, spec.case.resolution));
+            started += 1;
+            progress(&format!(
+                "run {started} of {total}: {} ({} = {r})",
+                def.name, spec.case.resolution
+            ));
             let run = (def.run)(r, &ctx);
             let metrics = gate(&spec, &run, smoke);
             if let Some(key) = &spec.case.error_metric {

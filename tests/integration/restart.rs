@@ -7,7 +7,7 @@ use sphflume::solver::Simulation;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-const DAM: &str = include_str!("../../pipelines/dam_break.toml");
+pub const DAM: &str = include_str!("../../pipelines/dam_break.toml");
 
 /// Analysis online: a grid with time and phase means, a gauge, a profile, the surface
 /// tracker and elevation gauges: every accumulator a checkpoint has to carry.
@@ -51,20 +51,21 @@ pub const SETS: &[&str] = &[
     "output.interval=0.02",
 ];
 
-fn run_to_end(dir: &Path, sets: &[&str]) -> job::Outcome {
+pub fn run_to_end(dir: &Path, sets: &[&str]) -> job::Outcome {
     let text = format!("{DAM}\n{ANALYSIS}");
     let r = scene(&text, sets);
     let opts = Options {
         out: dir.to_path_buf(),
         checkpoint_every: None,
         stop: None,
+        force: false,
     };
     job::run(Start::Fresh(Box::new(r)), &opts, &mut |_| {}).unwrap()
 }
 
 /// A fresh run of the analysis dam break in `dir`, stopped after step `stop_at` (it writes
 /// its checkpoint then, and every `checkpoint_every` simulated seconds before).
-fn run_stopped_at(
+pub fn run_stopped_at(
     dir: &Path,
     sets: &[&str],
     stop_at: u64,
@@ -76,6 +77,7 @@ fn run_stopped_at(
         out: dir.to_path_buf(),
         checkpoint_every,
         stop: Some(&stop),
+        force: false,
     };
     job::run(
         Start::Fresh(Box::new(scene(&text, sets))),
@@ -89,146 +91,16 @@ fn run_stopped_at(
     .unwrap()
 }
 
-/// Every file of `a` has a twin in `b` with the same content (NetCDF: every variable's bits;
-/// HDF5: every frame; else bytes).
+/// Every file of `a` has a twin in `b` with the same content, bit for bit
+/// ([`sphflume::verify::outputs::differences`]).
 pub fn assert_same_outputs(a: &Path, b: &Path) {
-    // The same files on both sides: a missing or an extra file is a difference.
-    let rel = |d: &Path| -> Vec<std::path::PathBuf> {
-        walk(d)
-            .iter()
-            .map(|p| p.strip_prefix(d).unwrap().to_path_buf())
-            .collect()
-    };
-    assert_eq!(rel(a), rel(b), "the two runs wrote different files");
-    let mut n = 0;
-    for entry in walk(a) {
-        let rel = entry.strip_prefix(a).unwrap();
-        let other = b.join(rel);
-        assert!(other.exists(), "{} missing after resume", rel.display());
-        let name = rel.to_string_lossy();
-        if name.ends_with(".nc") {
-            assert_nc_equal(&entry, &other);
-        } else if name.ends_with(".h5") {
-            let (ra, rb) = (
-                sphflume::snapshot::Hdf5Reader::open(&entry).unwrap(),
-                sphflume::snapshot::Hdf5Reader::open(&other).unwrap(),
-            );
-            assert_eq!(ra.len(), rb.len(), "{name}: frames");
-            for k in 0..ra.len() {
-                let (fa, fb) = (ra.read(k).unwrap(), rb.read(k).unwrap());
-                assert_eq!(frame_bits(&fa), frame_bits(&fb), "{name} frame {k}");
-            }
-        } else if name.ends_with("summary.json") || name.ends_with("run.json") {
-            // Wall times differ; everything else must not.
-            let strip = |p: &Path| {
-                let mut v: serde_json::Value =
-                    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
-                let o = v.as_object_mut().unwrap();
-                for k in [
-                    "seconds",
-                    "wall_seconds",
-                    "particle_steps_per_second",
-                    "steps",
-                    "threads",
-                    "segments",
-                ] {
-                    o.remove(k);
-                }
-                v
-            };
-            assert_eq!(strip(&entry), strip(&other), "{name}");
-        } else {
-            assert!(
-                std::fs::read(&entry).unwrap() == std::fs::read(&other).unwrap(),
-                "{name} differs"
-            );
-        }
-        n += 1;
-    }
+    let d = sphflume::verify::outputs::differences(a, b);
+    assert!(d.is_empty(), "the two runs differ:\n{}", d.join("\n"));
+    let n = walk(a).len();
     assert!(n > 10, "only {n} files compared");
 }
 
-fn walk(d: &Path) -> Vec<std::path::PathBuf> {
-    let mut v = Vec::new();
-    for e in std::fs::read_dir(d).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            v.extend(walk(&p));
-        } else {
-            v.push(p);
-        }
-    }
-    v.sort();
-    v
-}
-
-/// Every float of a particle frame by its bits (`==` would call −0 and +0 equal and NaN
-/// unequal to itself), with the ids and the step.
-fn frame_bits(f: &sphflume::snapshot::Frame) -> Vec<u64> {
-    let floats = [
-        &f.x, &f.z, &f.u, &f.w, &f.rho, &f.p, &f.mass, &f.k, &f.eps, &f.nut,
-    ];
-    let mut v = vec![f.time.to_bits(), f.step];
-    for a in floats {
-        v.push(a.len() as u64);
-        v.extend(a.iter().map(|x| x.to_bits()));
-    }
-    v.extend(f.id.iter().map(|&i| u64::from(i)));
-    v
-}
-
-/// Attributes of a NetCDF file or variable as (name, value) text, `history` left out (it
-/// holds the creation time).
-fn nc_attrs<'a>(it: impl Iterator<Item = netcdf::Attribute<'a>>) -> Vec<(String, String)> {
-    let mut v: Vec<(String, String)> = it
-        .filter(|a| a.name() != "history")
-        .map(|a| (a.name().to_string(), format!("{:?}", a.value().unwrap())))
-        .collect();
-    v.sort();
-    v
-}
-
-fn assert_nc_equal(a: &Path, b: &Path) {
-    let (fa, fb) = (netcdf::open(a).unwrap(), netcdf::open(b).unwrap());
-    assert_eq!(
-        nc_attrs(fa.attributes()),
-        nc_attrs(fb.attributes()),
-        "{}: global attributes",
-        a.display()
-    );
-    let names = |f: &netcdf::File| {
-        let mut v: Vec<String> = f.variables().map(|v| v.name()).collect();
-        v.sort();
-        v
-    };
-    assert_eq!(names(&fa), names(&fb), "{}: variables", a.display());
-    let mut vars = 0;
-    for va in fa.variables() {
-        let vb = fb
-            .variable(&va.name())
-            .unwrap_or_else(|| panic!("{}: {} missing", b.display(), va.name()));
-        let (xa, xb) = (
-            va.get_values::<f64, _>(..).unwrap(),
-            vb.get_values::<f64, _>(..).unwrap(),
-        );
-        assert_eq!(xa.len(), xb.len(), "{}: {}", a.display(), va.name());
-        assert_eq!(
-            nc_attrs(va.attributes()),
-            nc_attrs(vb.attributes()),
-            "{}: attributes of {}",
-            a.display(),
-            va.name()
-        );
-        assert!(
-            xa.iter().zip(&xb).all(|(p, q)| p.to_bits() == q.to_bits()),
-            "{}: {} differs",
-            a.display(),
-            va.name()
-        );
-        vars += 1;
-    }
-    assert!(vars > 0, "{}: no variables", a.display());
-}
+use sphflume::verify::outputs::walk;
 
 #[test]
 fn test_stopped_and_resumed_run_is_bitwise_identical() {
@@ -264,6 +136,7 @@ fn test_stopped_and_resumed_run_is_bitwise_identical() {
         out: b.clone(),
         checkpoint_every: None,
         stop: None,
+        force: false,
     };
     let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
     assert!(!second.summary.interrupted);
@@ -305,6 +178,7 @@ fn assert_restart_is_exact(extra: &[&str]) -> job::Outcome {
         out: b.clone(),
         checkpoint_every: None,
         stop: None,
+        force: false,
     };
     let second = job::run(Start::Resume, &opts, &mut |_| {}).unwrap();
     assert_eq!(second.sim.fluid, full.sim.fluid);
@@ -365,6 +239,7 @@ fn test_resume_to_an_earlier_end_gives_the_shorter_run() {
         out: b.clone(),
         checkpoint_every: None,
         stop: None,
+        force: false,
     };
     // An end before the checkpoint, or one that would cut the average below the samples
     // already taken, is refused with the allowed range, and the checkpoint is kept.
@@ -395,6 +270,7 @@ fn test_resume_without_checkpoint_is_bad_input() {
         out: d.path().to_path_buf(),
         checkpoint_every: None,
         stop: None,
+        force: false,
     };
     let Err(e) = job::run(Start::Resume, &opts, &mut |_| {}) else {
         panic!("resumed without a checkpoint")
@@ -402,7 +278,7 @@ fn test_resume_without_checkpoint_is_bad_input() {
     assert!(matches!(e, job::JobError::Input(_)), "{e}");
     assert!(e.to_string().contains(CHECKPOINT), "{e}");
     // A damaged checkpoint is named as such.
-    std::fs::write(d.path().join(CHECKPOINT), b"sphflume-ckpt-1\n\x01\x02").unwrap();
+    std::fs::write(d.path().join(CHECKPOINT), b"sphflume-ckpt-2\n\x01\x02").unwrap();
     let Err(e) = job::run(Start::Resume, &opts, &mut |_| {}) else {
         panic!("resumed from garbage")
     };
@@ -413,11 +289,16 @@ fn test_resume_without_checkpoint_is_bad_input() {
 /// Every file under its final name in `dir` opens with its format's reader and holds whole
 /// data (HDF5: every frame; NetCDF: every variable; VTK XML: parsed by vtkio); temporary
 /// `.part` files are allowed only after a hard kill.
-fn assert_all_files_open(dir: &Path, allow_part: bool) -> usize {
+pub fn assert_all_files_open(dir: &Path, allow_part: bool) -> usize {
     let mut n = 0;
     for p in walk(dir) {
         let name = p.to_string_lossy().to_string();
         if name.contains(".part") {
+            assert!(allow_part, "{name} left behind by a clean stop");
+            continue;
+        }
+        // A killed process cannot remove its lock file (the kernel has released the lock).
+        if name.ends_with(sphflume::job::lock::LOCK) {
             assert!(allow_part, "{name} left behind by a clean stop");
             continue;
         }
@@ -481,14 +362,14 @@ fn assert_all_files_open(dir: &Path, allow_part: bool) -> usize {
     n
 }
 
-fn rows(path: &Path) -> usize {
+pub fn rows(path: &Path) -> usize {
     std::fs::read_to_string(path)
         .map(|s| s.lines().count().saturating_sub(2))
         .unwrap_or(0)
 }
 
 /// Poll until `cond` holds (the run makes progress) or fail after a minute.
-fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
+pub fn wait_for(what: &str, mut cond: impl FnMut() -> bool) {
     let t0 = std::time::Instant::now();
     while !cond() {
         assert!(t0.elapsed().as_secs() < 60, "timed out waiting for {what}");
@@ -601,4 +482,47 @@ fn test_signals_stop_cleanly_resume_bitwise_and_threads_agree() {
     assert!(!child.wait().unwrap().success());
     assert_all_files_open(&kill, true);
     resume_and_compare(&kill);
+}
+
+#[test]
+fn test_flume_outputs_are_bitwise_identical_on_one_and_two_threads() {
+    // The flume's own paths: the piston paddle's moving ghosts, δ-SPH, k-ε with the length
+    // bound, the limiter and the log-law bed, one neighbour search per step, and the online
+    // analysis (grids, time and phase means, the surface tracker, gauges, profiles, wave
+    // gauges, the report), the quick start coarsened and shortened. Every output file of
+    // the two runs is compared by its bits.
+    use std::process::Command;
+    let base = tempfile::tempdir().unwrap();
+    let run = |threads: &str| {
+        let out = base.path().join(format!("threads_{threads}"));
+        let st = Command::new(env!("CARGO_BIN_EXE_sphflume"))
+            .args(["-q", "--threads", threads, "run", "--out"])
+            .arg(&out)
+            .args([
+                "--set",
+                "fluid.spacing=0.08",
+                "--set",
+                "time.end=3",
+                "--set",
+                "output.interval=0.5",
+                "--set",
+                "output.hdf5=true",
+                "--set",
+                "analysis.average.start=1",
+                "--set",
+                "analysis.average.periods=1",
+                "--set",
+                "analysis.surface.detect_after=1",
+            ])
+            .status()
+            .unwrap();
+        assert!(st.success());
+        out
+    };
+    let (one, two) = (run("1"), run("2"));
+    assert!(
+        one.join("report.md").exists(),
+        "a flume run writes its report"
+    );
+    assert_same_outputs(&one, &two);
 }

@@ -135,20 +135,33 @@ fn test_filtered_strain_is_exact_for_linear_fields_and_removes_particle_noise() 
     // gives each particle's gradient an error; the filtered one is a convex combination of
     // the neighbours' errors, so its rms is at most theirs and strictly smaller unless the
     // errors are fully correlated (neighbouring gradients share noise values, so the
-    // reduction is well short of 1/√N: about 0.65 here).
+    // reduction is well short of 1/√N: 0.124 → 0.051 here). A filter 1.5 supports wide
+    // (`filter_width`: round(1.5²) = 2 averages) is still exact for the linear field and,
+    // averaging over a wider area, lowers the error further.
     let s_rate = 0.7;
     let nu_t = 0.09 * 0.02 * 0.02 / 0.03;
     let exact = nu_t * s_rate * s_rate;
     let mut rms = Vec::new();
-    for strain in ["particle", "filtered"] {
+    for (strain, wide) in [("particle", false), ("filtered", false), ("filtered", true)] {
+        // Σ = 0.05 m: the widest filter needs 3 supports of margin inside the 2 m block.
+        let fine = "fluid.spacing=0.05";
+        let support = scene(FREE_BLOCK, &[fine]).derived.support_radius;
+        let width = if wide {
+            format!(", filter_width = {}", 1.5 * support)
+        } else {
+            String::new()
+        };
         let set = format!(
-            "physics.turbulence={{ model = \"k-epsilon\", k0 = 0.02, eps0 = 0.03, strain = \"{strain}\" }}"
+            "physics.turbulence={{ model = \"k-epsilon\", k0 = 0.02, eps0 = 0.03, strain = \"{strain}\"{width} }}"
         );
         let r = scene(
             FREE_BLOCK,
-            &[&set, "physics.renormalisation={ min_eigenvalue = 0.5 }"],
+            &[
+                &set,
+                fine,
+                "physics.renormalisation={ min_eigenvalue = 0.5 }",
+            ],
         );
-        let support = r.derived.support_radius;
         let idx = {
             let mut sim = Simulation::new(&r);
             for i in 0..sim.fluid.len() {
@@ -156,7 +169,9 @@ fn test_filtered_strain_is_exact_for_linear_fields_and_removes_particle_noise() 
                 sim.fluid.vel[i] = [s_rate * x[1], 0.0];
             }
             sim.compute_rates();
-            let idx = interior(&sim, 2.0 * support);
+            // Exact where every particle the filter reaches (2 supports for the wide one)
+            // has full support: the same particles for all three.
+            let idx = interior(&sim, 3.0 * support);
             assert!(idx.len() > 20);
             for &i in &idx {
                 let p = sim.ws.prod[i];
@@ -187,8 +202,8 @@ fn test_filtered_strain_is_exact_for_linear_fields_and_removes_particle_noise() 
         rms.push(e2.sqrt());
     }
     println!(
-        "production error under particle noise, rms: particle {:.3}, filtered {:.3}",
-        rms[0], rms[1]
+        "production error under particle noise, rms: particle {:.3}, filtered {:.3}, filtered over 2 supports {:.3}",
+        rms[0], rms[1], rms[2]
     );
     assert!(
         rms[0] > 0.05,
@@ -196,4 +211,5 @@ fn test_filtered_strain_is_exact_for_linear_fields_and_removes_particle_noise() 
         rms[0]
     );
     assert!(rms[1] < rms[0], "{rms:?}");
+    assert!(rms[2] < rms[1], "{rms:?}");
 }

@@ -132,8 +132,8 @@ fn test_dam_break_coarsest_column_matches_martin_moyce() {
 
 #[test]
 fn test_quick_report_names_the_full_only_cases() {
-    // piston_second_order has no quick-tier resolution: a quick report must say it was not
-    // run rather than leave it out silently; a full report has no such line.
+    // piston_second_order and soak have no quick-tier resolution: a quick report must say
+    // they were not run rather than leave them out silently; a full report has no such line.
     let suite = verify::run_suite(
         Tier::Quick,
         Some("kernel_convergence"),
@@ -145,7 +145,7 @@ fn test_quick_report_names_the_full_only_cases() {
     verify::write_report(&dir, Tier::Quick, &suite).unwrap();
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(
-        md.contains("Not part of this tier: piston_second_order."),
+        md.contains("Not part of this tier: piston_second_order, soak."),
         "{md}"
     );
     assert!(!md.contains("## piston_second_order"));

@@ -4,8 +4,13 @@
 //!
 //! Files of a job directory: `resolved.toml`, `diagnostics.csv`, `particles.h5`,
 //! `particles.pvd` + `vtk/`, `analysis/`, and `checkpoint.bin` while the run is resumable
-//! (removed when it completes). Every file is written under a temporary name and renamed
-//! when whole.
+//! (removed when it completes), and `sphflume.lock` while a process runs the job
+//! ([`crate::output::lock`]).
+//! Every file is written under a temporary name and renamed when whole.
+pub mod memory;
+
+pub use crate::output::lock;
+
 use crate::real::Real;
 use crate::scene::Resolved;
 use crate::solver::{self, Checkpoint, Control, FrameSink, RunSummary, Schedule, Simulation};
@@ -42,6 +47,7 @@ pub enum Start {
 }
 
 /// Job settings.
+#[derive(Default)]
 pub struct Options<'a> {
     /// Job directory.
     pub out: PathBuf,
@@ -49,6 +55,10 @@ pub struct Options<'a> {
     pub checkpoint_every: Option<Real>,
     /// Set by a signal handler to stop after the current step.
     pub stop: Option<&'a AtomicBool>,
+    /// A fresh run into a directory that holds an interrupted run's checkpoint: move that
+    /// checkpoint aside and start (without it the job is refused, so hours are not lost to
+    /// a `run` typed for `run --resume`).
+    pub force: bool,
 }
 
 /// A job that ended (completed or interrupted with a checkpoint).
@@ -71,8 +81,24 @@ pub fn run(
 ) -> Result<Outcome, JobError> {
     let out = &opts.out;
     let ck_path = out.join(CHECKPOINT);
+    if let Start::Fresh(r) = &start {
+        // Before anything is created or moved: a refused scene leaves the directory as it was.
+        memory::check_fits(r, memory::machine_memory()).map_err(JobError::Input)?;
+    }
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let _lock = lock::DirLock::acquire(out).map_err(|e| JobError::Input(e.to_string()))?;
     let (resolved, ck) = match start {
-        Start::Fresh(r) => (*r, None),
+        Start::Fresh(r) => {
+            if ck_path.exists() {
+                set_aside(&ck_path, opts.force)?;
+            } else if out.join("resolved.toml").exists() {
+                tracing::info!(
+                    "{} holds the outputs of an earlier run: they are replaced",
+                    out.display()
+                );
+            }
+            (*r, None)
+        }
         Start::Resume | Start::ResumeTo(_) => {
             let ck = Checkpoint::read(&ck_path).map_err(|e| {
                 JobError::Input(format!(
@@ -82,6 +108,7 @@ pub fn run(
             let mut r: Resolved = toml::from_str(&ck.scene).map_err(|e| {
                 JobError::Input(format!("{}: stored scene: {e}", ck_path.display()))
             })?;
+            check_same_run(out, &ck_path, &r)?;
             if let Start::ResumeTo(end) = start {
                 set_end(&mut r, end, ck.solver.t)?;
             }
@@ -96,14 +123,10 @@ pub fn run(
             (r, Some(ck))
         }
     };
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    let estimate =
+        memory::check_fits(&resolved, memory::machine_memory()).map_err(JobError::Input)?;
+    tracing::info!("{}", estimate.describe());
     let scene_toml = resolved.to_toml();
-    if ck.is_none() {
-        // A stale checkpoint of an earlier run in this directory must not be resumed later.
-        if ck_path.exists() {
-            std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
-        }
-    }
     if ck.as_ref().is_none_or(|c| c.scene != scene_toml) {
         // A new run, or a resumed one whose end was moved: the scene as it will run.
         let p = out.join("resolved.toml");
@@ -164,7 +187,15 @@ pub fn run(
         checkpoint: Some(&mut write_ck),
         resume: ck.map(|c| c.schedule),
     };
-    let summary = solver::run_with(&mut sim, &mut refs, progress, ctl)?;
+    let summary = solver::run_with(&mut sim, &mut refs, progress, ctl).map_err(|e| match e {
+        // A write that failed (a full disk): say what is left to continue from.
+        solver::SolverError::Output(m) => JobError::Output(format!(
+            "{m}{}; {}",
+            disk_full_hint(&m, out),
+            resumable_from(&ck_path, out)
+        )),
+        e => JobError::Solver(e),
+    })?;
     if !summary.interrupted && ck_path.exists() {
         // The run is complete: nothing is left to resume.
         std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
@@ -194,6 +225,100 @@ pub fn run(
         }
     }
     Ok(Outcome { summary, sim })
+}
+
+/// A fresh run meets an interrupted run's checkpoint at `ck_path`: refuse (bad input, with
+/// both ways on), or with `force` move it aside under a name no later run overwrites.
+fn set_aside(ck_path: &Path, force: bool) -> Result<(), JobError> {
+    let dir = ck_path.parent().unwrap_or(Path::new("."));
+    if !force {
+        return Err(JobError::Input(format!(
+            "{}: an interrupted run's checkpoint is here; continue that run with \
+             `sphflume run --resume {}`, or start afresh with --force (the checkpoint is then \
+             kept as checkpoint.superseded-N.bin)",
+            ck_path.display(),
+            dir.display()
+        )));
+    }
+    let aside = (1..)
+        .map(|n| dir.join(format!("checkpoint.superseded-{n}.bin")))
+        .find(|p| !p.exists())
+        .expect("a free name");
+    std::fs::rename(ck_path, &aside).map_err(io(ck_path))?;
+    crate::snapshot::sync_dir(&aside).map_err(io(&aside))?;
+    tracing::warn!(
+        "--force: the interrupted run's checkpoint is kept as {}; its other outputs are replaced",
+        aside.display()
+    );
+    Ok(())
+}
+
+/// A checkpoint belongs to the directory it is in: its scene is the one `resolved.toml`
+/// there holds, up to where the run ends (`--end` moves the end, and a kill can fall
+/// between the two files' updates). Another run's checkpoint copied in is refused.
+fn check_same_run(out: &Path, ck_path: &Path, ck_scene: &Resolved) -> Result<(), JobError> {
+    let p = out.join("resolved.toml");
+    let Ok(text) = std::fs::read_to_string(&p) else {
+        return Ok(());
+    };
+    let Ok(mut here) = toml::from_str::<Resolved>(&text) else {
+        return Err(JobError::Input(format!(
+            "{}: unreadable beside {}; the directory's outputs cannot be matched to it",
+            p.display(),
+            ck_path.display()
+        )));
+    };
+    let mut theirs = ck_scene.clone();
+    for r in [&mut here, &mut theirs] {
+        r.scene.time.end = 0.0;
+        if let Some(a) = r.scene.analysis.as_mut().and_then(|a| a.average.as_mut()) {
+            a.periods = 0;
+        }
+    }
+    if here.to_toml() != theirs.to_toml() {
+        return Err(JobError::Input(format!(
+            "{}: the checkpoint of another scene than {} (scene hash {:016x}); refusing to \
+             continue this directory's outputs from it",
+            ck_path.display(),
+            p.display(),
+            crate::solver::scene_hash(&ck_scene.to_toml())
+        )));
+    }
+    Ok(())
+}
+
+/// Some libraries report a full disk vaguely (NetCDF: "HDF error"): probe the directory
+/// with a small write and say so when the disk is full.
+fn disk_full_hint(message: &str, out: &Path) -> &'static str {
+    if message.contains("No space left") {
+        return "";
+    }
+    let probe = out.join(".sphflume-space-probe");
+    let full = std::fs::File::create(&probe)
+        .and_then(|mut f| std::io::Write::write_all(&mut f, &[0u8; 1 << 16]).and(f.sync_all()))
+        .is_err_and(|e| {
+            e.kind() == std::io::ErrorKind::StorageFull || e.raw_os_error() == Some(28)
+        });
+    let _ = std::fs::remove_file(&probe);
+    if full {
+        " (the disk is full: No space left on device)"
+    } else {
+        ""
+    }
+}
+
+/// What a failed run leaves to continue from, for its error message.
+fn resumable_from(ck_path: &Path, out: &Path) -> String {
+    match Checkpoint::read(ck_path) {
+        Ok(ck) => format!(
+            "the last good checkpoint, {} (t = {:.6} s), is intact: once the cause is fixed \
+             (free disk space), continue with `sphflume run --resume {}`",
+            ck_path.display(),
+            ck.solver.t,
+            out.display()
+        ),
+        Err(_) => "no checkpoint to resume from (run with --checkpoint-every to keep one)".into(),
+    }
 }
 
 /// Move a resumed run's end to `end`, not before the checkpoint's time `t_ck`. A time-average

@@ -1,0 +1,208 @@
+//! The memory a run will need, estimated from the resolved scene before it starts, and the
+//! refusal of a scene that cannot fit the machine.
+//!
+//! Bytes per item, from the arrays the solver and the analysis hold (`Real` = f64):
+//! - a fluid particle: 240 (particles 60, the pair loops' combined arrays 80, fluid-only
+//!   rates and corrections 72, the cell list 24, list offsets 4), +120 with k-ε, +32 with
+//!   the filtered strain, +24 with shifting, +8 with a friction wall;
+//! - a neighbour pair: 20 (index, W, ∇W/r), π(2h/Σ)² − 1 pairs per particle at full
+//!   support (fluid–fluid pairs are stored both ways);
+//! - a ghost: 184 (+24 with k-ε), three rows (2h/Σ) along every wall;
+//! - a grid node: a Welford accumulator (count, mean, M2) of the grid's 11 fields is 220
+//!   bytes; one for the time mean and one per phase bin, and on the surface grid a ring of
+//!   recent frames (88 per node each) for the splash-down figures;
+//! - the analysis' per-frame work (interpolation, the grids' frames, the k-d tree):
+//!   about 220 bytes per particle and 250 per node of the largest grid;
+//! - a checkpoint: the accumulators are cloned, serialised and written, so while one is
+//!   written the analysis' memory is needed about 2.7 times over.
+use crate::real::Real;
+use crate::scene::Resolved;
+
+/// Estimated bytes, by part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MemoryEstimate {
+    /// Particles, ghosts, neighbour lists.
+    pub solver: u64,
+    /// The analysis' accumulators (time and phase means, the surface grid's ring).
+    pub analysis: u64,
+    /// The largest per-frame working set (interpolation, output frames).
+    pub frame: u64,
+    /// What writing a checkpoint adds on top of `solver + analysis`.
+    pub checkpoint_extra: u64,
+    /// The size of a checkpoint file.
+    pub checkpoint_file: u64,
+    /// Which setting to change to need less, for the message when it does not fit.
+    pub largest: &'static str,
+}
+
+impl MemoryEstimate {
+    /// From the resolved scene.
+    pub fn of(r: &Resolved) -> Self {
+        let s = &r.scene;
+        let n = r.derived.n_fluid as Real;
+        let sp = s.fluid.spacing;
+        let ke = s.physics.turbulence.is_some();
+        let mut per_particle = 240.0;
+        if let Some(t) = &s.physics.turbulence {
+            per_particle += 120.0;
+            if t.strain == crate::scene::StrainScale::Filtered {
+                per_particle += 32.0;
+            }
+        }
+        if s.physics.shifting.is_some() {
+            per_particle += 24.0;
+        }
+        if s.walls.iter().any(|w| w.friction.is_some()) {
+            per_particle += 8.0;
+        }
+        let support = r.derived.support_radius / sp;
+        let pairs = n * (std::f64::consts::PI * support * support - 1.0).max(0.0);
+        let wall_length: Real = s
+            .walls
+            .iter()
+            .map(|w| w.points.windows(2).map(|p| dist(p[0], p[1])).sum::<Real>())
+            .sum();
+        let ghosts = support * wall_length / sp;
+        let solver =
+            n * per_particle + 20.0 * pairs + ghosts * (184.0 + if ke { 24.0 } else { 0.0 });
+
+        let (mut analysis, mut frame) = (0.0, 0.0);
+        if let Some(a) = &s.analysis {
+            let grids = a.grids(sp);
+            let surface_grid = a
+                .surface
+                .enabled
+                .then(|| {
+                    a.surface
+                        .grid
+                        .clone()
+                        .or_else(|| grids.first().map(|g| g.name.clone()))
+                })
+                .flatten();
+            let interval = a.interval.unwrap_or(s.output.interval);
+            for g in &grids {
+                let nodes = g.len() as Real;
+                let mut per_node = 0.0;
+                if let Some(av) = &a.average {
+                    per_node += 220.0 * (1.0 + av.phase_bins as Real);
+                    if surface_grid.as_deref() == Some(g.name.as_str()) {
+                        let ring = 0.3 * av.period / interval + 1.0 + 3.0;
+                        per_node += 88.0 * ring;
+                    }
+                }
+                analysis += nodes * per_node;
+                // Every grid's frame (88 per node) and the working set of the one being
+                // interpolated.
+                frame += 88.0 * nodes;
+                frame = frame.max(250.0 * nodes);
+            }
+            frame += 220.0 * n;
+        }
+        // Output frames (VTK, HDF5) are one at a time, about 250 bytes per particle.
+        let frame = frame.max(250.0 * n);
+        let checkpoint_file = 0.9 * analysis + 60.0 * n + if ke { 24.0 * n } else { 0.0 };
+        let checkpoint_extra = 1.7 * analysis + 180.0 * n;
+        let largest = if analysis > solver {
+            if s.analysis
+                .as_ref()
+                .and_then(|a| a.average.as_ref())
+                .is_some_and(|av| av.phase_bins > 1)
+            {
+                "analysis.average.phase_bins, or the extent (x, z) or spacing of the largest analysis grid"
+            } else {
+                "the extent (x, z) or spacing of the largest analysis grid"
+            }
+        } else {
+            "fluid.spacing"
+        };
+        Self {
+            solver: solver as u64,
+            analysis: analysis as u64,
+            frame: frame as u64,
+            checkpoint_extra: checkpoint_extra as u64,
+            checkpoint_file: checkpoint_file as u64,
+            largest,
+        }
+    }
+
+    /// Peak while running (no checkpoint being written).
+    pub fn running(&self) -> u64 {
+        self.solver + self.analysis + self.frame
+    }
+
+    /// Peak while a checkpoint is written (periodically, or on SIGINT/SIGTERM).
+    pub fn with_checkpoint(&self) -> u64 {
+        self.solver + self.analysis + self.frame.max(self.checkpoint_extra)
+    }
+
+    /// One line for the log and `sphflume check`.
+    pub fn describe(&self) -> String {
+        format!(
+            "estimated peak memory {} ({} while a checkpoint is written): solver {}, analysis \
+             accumulators {}, per-frame work {}; checkpoint file {}",
+            human(self.running()),
+            human(self.with_checkpoint()),
+            human(self.solver),
+            human(self.analysis),
+            human(self.frame),
+            human(self.checkpoint_file)
+        )
+    }
+}
+
+fn dist(a: [Real; 2], b: [Real; 2]) -> Real {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Bytes in MB or GB.
+pub fn human(b: u64) -> String {
+    let b = b as Real;
+    if b >= 1e9 {
+        format!("{:.2} GB", b / 1e9)
+    } else {
+        format!("{:.0} MB", b / 1e6)
+    }
+}
+
+/// The memory this process may use: the machine's (MemTotal) or, inside a container, its
+/// cgroup's limit if smaller. None where neither can be read.
+pub fn machine_memory() -> Option<u64> {
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("MemTotal:"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|kb| kb.parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max")
+        .ok()
+        .and_then(|s| s.trim().parse::<u64>().ok());
+    match (total, cgroup) {
+        (Some(t), Some(c)) => Some(t.min(c)),
+        (t, c) => t.or(c),
+    }
+}
+
+/// Refuse a scene whose run cannot fit in `available` bytes (a checkpoint can be asked for
+/// at any moment by a signal, so the peak with one counts). The message names the source,
+/// the estimate, the memory there is and the setting to change.
+pub fn check_fits(r: &Resolved, available: Option<u64>) -> Result<MemoryEstimate, String> {
+    let e = MemoryEstimate::of(r);
+    if let Some(avail) = available {
+        if e.with_checkpoint() > avail {
+            return Err(format!(
+                "{}: the run would need about {} (solver {}, analysis accumulators {}, \
+                 checkpoint {}) and this machine has {}; allowed: a scene that fits, e.g. with \
+                 a smaller {}",
+                r.source,
+                human(e.with_checkpoint()),
+                human(e.solver),
+                human(e.analysis),
+                human(e.checkpoint_extra),
+                human(avail),
+                e.largest
+            ));
+        }
+    }
+    Ok(e)
+}
