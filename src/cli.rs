@@ -265,15 +265,23 @@ pub fn run(cli: Cli) -> Result<()> {
                         .map_err(|e| CliError::Input(anyhow::Error::new(e)))?;
                 }
             }
-            let started = std::time::Instant::now();
+            // Runs of the chosen cases at this tier: progress by runs started.
+            let total: usize = verify::CASES
+                .iter()
+                .filter(|d| case.as_deref().is_none_or(|c| c == d.name))
+                .map(|d| {
+                    verify::spec::CaseSpec::parse(d.name, d.spec)
+                        .resolutions(tier)
+                        .len()
+                })
+                .sum();
+            let mut tick = Ticker::new(mode, "verify");
+            let mut begun = 0usize;
             let suite = verify::run_suite(tier, case.as_deref(), &sets, false, &mut |name| {
-                if !mode.quiet {
-                    tracing::info!(
-                        "verify progress: {name}, elapsed {:.0} s",
-                        started.elapsed().as_secs_f64()
-                    )
-                }
+                tick.milestone(begun as f64 / total.max(1) as f64, || name.to_string());
+                begun += 1;
             });
+            tick.finish();
             verify::write_report(&report, tier, &suite)
                 .with_context(|| format!("writing report to {}", report.display()))?;
             for r in &suite.results {

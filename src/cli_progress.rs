@@ -49,6 +49,16 @@ impl Ticker {
 
     /// `done` in [0, 1]; `msg` describes the state (only built when it is shown).
     pub fn update(&mut self, done: f64, msg: impl FnOnce() -> String) {
+        self.show(done, false, msg)
+    }
+
+    /// As [`Ticker::update`], and off a terminal a line now whatever the interval (a
+    /// milestone: the start of a verification run).
+    pub fn milestone(&mut self, done: f64, msg: impl FnOnce() -> String) {
+        self.show(done, true, msg)
+    }
+
+    fn show(&mut self, done: f64, now: bool, msg: impl FnOnce() -> String) {
         let f0 = *self.f0.get_or_insert(done);
         if let Some(b) = &self.bar {
             b.set_position((1000.0 * done.clamp(0.0, 1.0)) as u64);
@@ -56,12 +66,12 @@ impl Ticker {
             return;
         }
         let Some(every) = self.every else { return };
-        if self.last.elapsed() < every {
+        if !now && self.last.elapsed() < every {
             return;
         }
         self.last = Instant::now();
         let el = self.started.elapsed().as_secs_f64();
-        let eta = if done > f0 {
+        let eta = if done > f0 && done > 0.0 {
             hms(el * (1.0 - done) / (done - f0))
         } else {
             "unknown".into()

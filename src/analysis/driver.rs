@@ -206,14 +206,6 @@ pub fn analyze_file_with(
         },
         Path::to_path_buf,
     );
-    // One process per output directory, as for `run`.
-    let _lock = std::fs::create_dir_all(&out)
-        .map_err(|e| e.to_string())
-        .and_then(|_| crate::output::lock::DirLock::acquire(&out).map_err(|e| e.to_string()))
-        .map_err(|message| AnalyzeError::File {
-            path: out.clone(),
-            message,
-        })?;
     let source = Source::open(
         &input,
         &file.input.columns,
@@ -223,6 +215,14 @@ pub fn analyze_file_with(
     )?;
     let defaults = snapshot_defaults(&source);
     let first = source.frame(0, &input)?;
+    // One process per output directory, as for `run` (taken once the input has been read).
+    let _lock = std::fs::create_dir_all(&out)
+        .map_err(|e| e.to_string())
+        .and_then(|_| crate::output::lock::DirLock::acquire(&out).map_err(|e| e.to_string()))
+        .map_err(|message| AnalyzeError::File {
+            path: out.clone(),
+            message,
+        })?;
     let spacing = file
         .input
         .spacing

@@ -17,6 +17,7 @@
 //!   written the analysis' memory is needed about 2.7 times over.
 use crate::real::Real;
 use crate::scene::Resolved;
+use std::path::Path;
 
 /// Estimated bytes, by part.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,12 +109,12 @@ impl MemoryEstimate {
                 .and_then(|a| a.average.as_ref())
                 .is_some_and(|av| av.phase_bins > 1)
             {
-                "analysis.average.phase_bins, or the extent (x, z) or spacing of the largest analysis grid"
+                "fewer analysis.average.phase_bins, or a smaller extent (x, z) or a coarser spacing of the largest analysis grid"
             } else {
-                "the extent (x, z) or spacing of the largest analysis grid"
+                "a smaller extent (x, z) or a coarser spacing of the largest analysis grid"
             }
         } else {
-            "fluid.spacing"
+            "a larger fluid.spacing (fewer particles)"
         };
         Self {
             solver: solver as u64,
@@ -164,8 +165,9 @@ pub fn human(b: u64) -> String {
     }
 }
 
-/// The memory this process may use: the machine's (MemTotal) or, inside a container, its
-/// cgroup's limit if smaller. None where neither can be read.
+/// The memory this process may use: the machine's (MemTotal) or, inside a container or a
+/// batch job, the smallest limit of its cgroup and the cgroup's ancestors (v2 `memory.max`,
+/// v1 `memory.limit_in_bytes`), if smaller. None where nothing can be read.
 pub fn machine_memory() -> Option<u64> {
     let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
         s.lines()
@@ -174,13 +176,45 @@ pub fn machine_memory() -> Option<u64> {
             .and_then(|kb| kb.parse::<u64>().ok())
             .map(|kb| kb * 1024)
     });
-    let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max")
+    let cgroup = std::fs::read_to_string("/proc/self/cgroup")
         .ok()
-        .and_then(|s| s.trim().parse::<u64>().ok());
+        .and_then(|s| cgroup_limit(&s, Path::new("/sys/fs/cgroup")));
     match (total, cgroup) {
         (Some(t), Some(c)) => Some(t.min(c)),
         (t, c) => t.or(c),
     }
+}
+
+/// The smallest memory limit along this process's cgroup path (`/proc/self/cgroup` text)
+/// under `root`: v2 (`0::/path`, file `memory.max`) or v1 (`N:memory:/path`, file
+/// `memory/…/memory.limit_in_bytes`). "max" and v1's huge "unlimited" values are no limit.
+pub fn cgroup_limit(proc_cgroup: &str, root: &Path) -> Option<u64> {
+    let mut best: Option<u64> = None;
+    for line in proc_cgroup.lines() {
+        let mut f = line.splitn(3, ':');
+        let (_, controllers, path) = (f.next()?, f.next()?, f.next()?);
+        let (base, file) = if controllers.is_empty() {
+            (root.to_path_buf(), "memory.max")
+        } else if controllers.split(',').any(|c| c == "memory") {
+            (root.join("memory"), "memory.limit_in_bytes")
+        } else {
+            continue;
+        };
+        let mut dir = base.join(path.trim_start_matches('/'));
+        loop {
+            if let Some(v) = std::fs::read_to_string(dir.join(file))
+                .ok()
+                .and_then(|s| s.trim().parse::<u64>().ok())
+                .filter(|&v| v < 1 << 60)
+            {
+                best = Some(best.map_or(v, |b| b.min(v)));
+            }
+            if dir == base || !dir.pop() {
+                break;
+            }
+        }
+    }
+    best
 }
 
 /// Refuse a scene whose run cannot fit in `available` bytes (a checkpoint can be asked for
@@ -193,7 +227,7 @@ pub fn check_fits(r: &Resolved, available: Option<u64>) -> Result<MemoryEstimate
             return Err(format!(
                 "{}: the run would need about {} (solver {}, analysis accumulators {}, \
                  checkpoint {}) and this machine has {}; allowed: a scene that fits, e.g. with \
-                 a smaller {}",
+                 {}",
                 r.source,
                 human(e.with_checkpoint()),
                 human(e.solver),
@@ -205,4 +239,61 @@ pub fn check_fits(r: &Resolved, available: Option<u64>) -> Result<MemoryEstimate
         }
     }
     Ok(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_is_refused_only_above_the_memory_there_is_naming_what_dominates() {
+        // The quick start: about 0.5 GB running and 1.3 GB while a checkpoint is written,
+        // nearly all of it the two grids' 40-bin phase accumulators.
+        let r = crate::scene::load(None, &[]).unwrap();
+        let e = MemoryEstimate::of(&r);
+        assert!(e.analysis > 10 * e.solver, "{e:?}");
+        assert!(check_fits(&r, Some(e.with_checkpoint() + 1)).is_ok());
+        let msg = check_fits(&r, Some(e.with_checkpoint() - 1)).unwrap_err();
+        assert!(msg.contains("fewer analysis.average.phase_bins"), "{msg}");
+        // Without an analysis the particles dominate: a coarser Σ is the remedy.
+        let r = crate::scene::load(Some(Path::new("pipelines/dam_break.toml")), &[]).unwrap();
+        let e = MemoryEstimate::of(&r);
+        let msg = check_fits(&r, Some(e.with_checkpoint() / 2)).unwrap_err();
+        assert!(msg.contains("a larger fluid.spacing"), "{msg}");
+        assert!(check_fits(&r, None).is_ok(), "unknown memory: no refusal");
+    }
+
+    #[test]
+    fn the_smallest_limit_along_the_cgroup_path_counts() {
+        // A batch job's cgroup under a machine slice: v2, the job's 4 GB below the slice's
+        // 8 GB; "max" is no limit.
+        let root = tempfile::tempdir().unwrap();
+        let job = root.path().join("slice/job7");
+        std::fs::create_dir_all(&job).unwrap();
+        std::fs::write(root.path().join("memory.max"), "max\n").unwrap();
+        std::fs::write(root.path().join("slice/memory.max"), "8000000000\n").unwrap();
+        std::fs::write(job.join("memory.max"), "4000000000\n").unwrap();
+        assert_eq!(
+            cgroup_limit("0::/slice/job7\n", root.path()),
+            Some(4_000_000_000)
+        );
+        std::fs::write(job.join("memory.max"), "max\n").unwrap();
+        assert_eq!(
+            cgroup_limit("0::/slice/job7\n", root.path()),
+            Some(8_000_000_000)
+        );
+        // v1: the memory controller's line; v1's "unlimited" (about 2^63) is no limit.
+        let v1 = root.path().join("memory/docker/abc");
+        std::fs::create_dir_all(&v1).unwrap();
+        std::fs::write(v1.join("memory.limit_in_bytes"), "9223372036854771712\n").unwrap();
+        assert_eq!(
+            cgroup_limit("4:memory:/docker/abc\n2:cpu:/x\n", root.path()),
+            None
+        );
+        std::fs::write(v1.join("memory.limit_in_bytes"), "2147483648\n").unwrap();
+        assert_eq!(
+            cgroup_limit("4:memory:/docker/abc\n", root.path()),
+            Some(2_147_483_648)
+        );
+    }
 }

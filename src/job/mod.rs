@@ -85,7 +85,14 @@ pub fn run(
         // Before anything is created or moved: a refused scene leaves the directory as it was.
         memory::check_fits(r, memory::machine_memory()).map_err(JobError::Input)?;
     }
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    if matches!(start, Start::Fresh(_)) {
+        std::fs::create_dir_all(out).map_err(io(out))?;
+    } else if !out.is_dir() {
+        return Err(JobError::Input(format!(
+            "{}: no such directory (allowed: a directory left by an interrupted or checkpointed run)",
+            out.display()
+        )));
+    }
     let _lock = lock::DirLock::acquire(out).map_err(|e| JobError::Input(e.to_string()))?;
     let (resolved, ck) = match start {
         Start::Fresh(r) => {
@@ -127,17 +134,18 @@ pub fn run(
         memory::check_fits(&resolved, memory::machine_memory()).map_err(JobError::Input)?;
     tracing::info!("{}", estimate.describe());
     let scene_toml = resolved.to_toml();
-    if ck.as_ref().is_none_or(|c| c.scene != scene_toml) {
-        // A new run, or a resumed one whose end was moved: the scene as it will run.
-        let p = out.join("resolved.toml");
-        crate::output::write_atomic(&p, scene_toml.as_bytes()).map_err(io(&p))?;
-    }
     let mut sim = Simulation::new(&resolved);
     if let Some(ck) = &ck {
         sim.restore_state(ck.solver.clone())
             .map_err(|e| JobError::Input(format!("{}: {e}", ck_path.display())))?;
     }
     let mut sinks = make_sinks(&resolved, out, &scene_toml, ck.as_ref())?;
+    // The scene as this process runs it (a new run, or a resumed one whose end was moved,
+    // also by an earlier `--end` whose run was killed before its next checkpoint).
+    let p = out.join("resolved.toml");
+    if std::fs::read_to_string(&p).ok().as_deref() != Some(scene_toml.as_str()) {
+        crate::output::write_atomic(&p, scene_toml.as_bytes()).map_err(io(&p))?;
+    }
     let mut refs: Vec<&mut dyn FrameSink> = sinks
         .iter_mut()
         .map(|b| b.as_mut() as &mut dyn FrameSink)
@@ -196,10 +204,6 @@ pub fn run(
         )),
         e => JobError::Solver(e),
     })?;
-    if !summary.interrupted && ck_path.exists() {
-        // The run is complete: nothing is left to resume.
-        std::fs::remove_file(&ck_path).map_err(io(&ck_path))?;
-    }
     if !summary.interrupted {
         // The whole run's figures: up to the checkpoint resumed from, plus this segment (the
         // wall time lost after that checkpoint in an interrupted segment is not counted).
@@ -221,6 +225,13 @@ pub fn run(
             match crate::analysis::flume_report::write(out, &[]) {
                 Ok(p) => tracing::info!("report {}", p.display()),
                 Err(e) => tracing::warn!("no flume report: {e}"),
+            }
+        }
+        // The run is complete and its last files written: nothing is left to resume (a
+        // checkpoint a kill left half-written goes too).
+        for p in [ck_path.clone(), crate::snapshot::part_path(&ck_path)] {
+            if p.exists() {
+                std::fs::remove_file(&p).map_err(io(&p))?;
             }
         }
     }
@@ -259,6 +270,10 @@ fn set_aside(ck_path: &Path, force: bool) -> Result<(), JobError> {
 fn check_same_run(out: &Path, ck_path: &Path, ck_scene: &Resolved) -> Result<(), JobError> {
     let p = out.join("resolved.toml");
     let Ok(text) = std::fs::read_to_string(&p) else {
+        tracing::warn!(
+            "{} is missing: the checkpoint cannot be matched to the directory's outputs",
+            p.display()
+        );
         return Ok(());
     };
     let Ok(mut here) = toml::from_str::<Resolved>(&text) else {

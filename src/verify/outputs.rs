@@ -15,6 +15,14 @@ pub fn differences(a: &Path, b: &Path) -> Vec<String> {
     };
     let (ra, rb) = (rel(a), rel(b));
     let mut out = Vec::new();
+    for d in [a, b] {
+        if let Err(e) = std::fs::read_dir(d) {
+            out.push(format!("{}: {e}", d.display()));
+        }
+    }
+    if ra.is_empty() && rb.is_empty() {
+        out.push(format!("{} and {}: no files", a.display(), b.display()));
+    }
     for p in ra.iter().filter(|p| !rb.contains(p)) {
         out.push(format!("{}: only in {}", p.display(), a.display()));
     }

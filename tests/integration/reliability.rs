@@ -247,7 +247,11 @@ fn test_progress_lines_off_a_terminal_and_quiet_prints_only_errors() {
         .unwrap();
     let t = text(&o);
     assert!(o.status.success(), "{t}");
-    assert!(t.contains("verify progress: run 1 of"), "{t}");
+    assert!(
+        t.lines()
+            .any(|l| l.contains("verify progress:") && l.contains("run 1 of") && l.contains("ETA")),
+        "{t}"
+    );
     assert!(t.contains("pass "), "{t}");
     let o = bin()
         .args(["-q", "verify", "--case", "kernel_convergence", "--report"])
@@ -337,7 +341,8 @@ fn test_a_full_disk_ends_cleanly_keeps_the_last_checkpoint_and_resumes_once_spac
         std::fs::create_dir_all(&mnt).unwrap();
         let size = format!("{}k", (part * total as f64) as u64 / 1024);
         if !mount_tmpfs(&mnt, &size, false) {
-            if std::env::var("USER").is_ok_and(|u| u != "root") {
+            let uid = Command::new("id").arg("-u").output().unwrap().stdout;
+            if String::from_utf8_lossy(&uid).trim() != "0" {
                 eprintln!("skipped: mounting a size-limited tmpfs needs root");
                 return;
             }
