@@ -102,6 +102,12 @@ impl FrameSink for DiagnosticsCsv {
         "diagnostics.csv"
     }
     fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
+        // The rows the checkpoint counts are on the disk before it is.
+        if let Some(out) = self.out.as_mut() {
+            out.flush()
+                .and_then(|_| out.get_ref().sync_all())
+                .map_err(|e| format!("{}: {e}", self.tmp.display()))?;
+        }
         postcard::to_stdvec(&self.rows).map_err(|e| e.to_string())
     }
     fn finish(&mut self, _sim: &Simulation) -> Result<(), String> {

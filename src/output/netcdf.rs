@@ -88,10 +88,14 @@ impl NcFile {
         })
     }
 
-    /// Flush to disk (at checkpoints).
+    /// Flush to disk (at checkpoints): the library's buffers, then the kernel's, so that a
+    /// checkpoint on disk is never ahead of the data it continues.
     pub fn sync(&mut self) -> Result<(), String> {
         let tmp = self.tmp.clone();
-        self.f().sync().map_err(|e| err(&tmp, "sync", e))
+        self.f().sync().map_err(|e| err(&tmp, "sync", e))?;
+        std::fs::File::open(&tmp)
+            .and_then(|f| f.sync_all())
+            .map_err(|e| format!("{}: sync: {e}", tmp.display()))
     }
 
     fn f(&mut self) -> &mut netcdf::FileMut {

@@ -165,7 +165,11 @@ impl FrameSink for Hdf5Writer {
         "particles.h5"
     }
     fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
-        // Every frame is flushed when written: the count is the whole state.
+        // Every frame is flushed when written: the count is the whole state. The kernel's
+        // buffers go to the disk too, so the checkpoint is never ahead of the frames.
+        std::fs::File::open(&self.tmp)
+            .and_then(|f| f.sync_all())
+            .map_err(|e| format!("{}: sync: {e}", self.tmp.display()))?;
         postcard::to_stdvec(&self.frames).map_err(|e| e.to_string())
     }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {

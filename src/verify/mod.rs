@@ -383,6 +383,9 @@ pub struct Suite {
     pub figures: Vec<(String, Figure)>,
     /// Speed–accuracy points per case: (case, resolution, wall s, error, error key).
     pub front: Vec<(String, Real, Real, Real, String)>,
+    /// The `--set` overrides every case's scenes ran with (the report records them: a
+    /// suite run with overrides does not verify the scenes as shipped).
+    pub sets: Vec<String>,
 }
 
 impl Suite {
@@ -437,7 +440,10 @@ pub fn run_suite(
     progress: &mut dyn FnMut(&str),
 ) -> Suite {
     let ctx = Ctx { tier, sets, smoke };
-    let mut suite = Suite::default();
+    let mut suite = Suite {
+        sets: sets.to_vec(),
+        ..Suite::default()
+    };
     let chosen = || CASES.iter().filter(|d| case.is_none_or(|c| c == d.name));
     let total: usize = chosen()
         .map(|d| CaseSpec::parse(d.name, d.spec).resolutions(tier).len())

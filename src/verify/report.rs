@@ -20,6 +20,7 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
         git_revision: &'a str,
         tier: Tier,
         pass: bool,
+        overrides: &'a [String],
         results: &'a [super::CaseResult],
         trends: Vec<Trend<'a>>,
     }
@@ -29,6 +30,7 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
         git_revision: rev,
         tier,
         pass,
+        overrides: &suite.sets,
         results: &suite.results,
         trends: suite
             .trends
@@ -100,6 +102,20 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
     );
     md += "Criteria and their sources: each case's `verification/<case>/README.md` and \
            `case.toml`; ids as listed there.\n\n";
+    md += &if suite.sets.is_empty() {
+        "Scenes as shipped: no `--set` overrides.\n\n".to_string()
+    } else {
+        format!(
+            "**Overrides** (`--set`, applied to every case's scenes; theory values a case \
+             computes from its own constants may not follow them): {}\n\n",
+            suite
+                .sets
+                .iter()
+                .map(|s| format!("`{s}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
     md += "| case | resolution | particles | steps | wall s | runs |\n|---|---|---|---|---|---|\n";
     for r in &suite.results {
         let failed = r.metrics.iter().filter(|m| !m.pass).count();

@@ -38,6 +38,10 @@ fn test_every_case_runs_one_step_and_writes_a_report() {
     );
     assert!(json["git_revision"].as_str().is_some_and(|s| !s.is_empty()));
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("Scenes as shipped: no `--set` overrides."),
+        "{md}"
+    );
     for def in verify::CASES {
         assert!(
             md.contains(&format!("## {}", def.name)),
@@ -152,5 +156,33 @@ fn test_quick_report_names_the_full_only_cases() {
     verify::write_report(&dir, Tier::Full, &suite).unwrap();
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(!md.contains("Not part of this tier"), "{md}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn test_the_report_records_every_set_override() {
+    // A suite run with `--set` does not verify the shipped scenes: the report says which
+    // overrides it ran with, in report.md and report.json.
+    let sets = [
+        "time.cfl=0.3".to_string(),
+        "fluid.sound_speed=40".to_string(),
+    ];
+    let suite = verify::run_suite(
+        Tier::Quick,
+        Some("kernel_convergence"),
+        &sets,
+        false,
+        &mut |_| {},
+    );
+    let dir = std::env::temp_dir().join(format!("sphflume-verify-sets-{}", std::process::id()));
+    verify::write_report(&dir, Tier::Quick, &suite).unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("**Overrides**") && md.contains("`time.cfl=0.3`, `fluid.sound_speed=40`"),
+        "{md}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["overrides"], serde_json::json!(sets));
     std::fs::remove_dir_all(&dir).ok();
 }
