@@ -24,6 +24,8 @@ use std::path::Path;
 pub struct MemoryEstimate {
     /// Particles, ghosts, neighbour lists.
     pub solver: u64,
+    /// Of `solver`: the neighbour lists.
+    pub pairs: u64,
     /// The analysis' accumulators (time and phase means, the surface grid's ring).
     pub analysis: u64,
     /// The largest per-frame working set (interpolation, output frames).
@@ -58,14 +60,14 @@ impl MemoryEstimate {
         }
         let support = r.derived.support_radius / sp;
         let pairs = n * (std::f64::consts::PI * support * support - 1.0).max(0.0);
+        let pair_bytes = 20.0 * pairs;
         let wall_length: Real = s
             .walls
             .iter()
             .map(|w| w.points.windows(2).map(|p| dist(p[0], p[1])).sum::<Real>())
             .sum();
         let ghosts = support * wall_length / sp;
-        let solver =
-            n * per_particle + 20.0 * pairs + ghosts * (184.0 + if ke { 24.0 } else { 0.0 });
+        let solver = n * per_particle + pair_bytes + ghosts * (184.0 + if ke { 24.0 } else { 0.0 });
 
         let (mut analysis, mut frame) = (0.0, 0.0);
         if let Some(a) = &s.analysis {
@@ -118,6 +120,7 @@ impl MemoryEstimate {
         };
         Self {
             solver: solver as u64,
+            pairs: pair_bytes as u64,
             analysis: analysis as u64,
             frame: frame as u64,
             checkpoint_extra: checkpoint_extra as u64,
@@ -139,11 +142,13 @@ impl MemoryEstimate {
     /// One line for the log and `sphflume check`.
     pub fn describe(&self) -> String {
         format!(
-            "estimated peak memory {} ({} while a checkpoint is written): solver {}, analysis \
-             accumulators {}, per-frame work {}; checkpoint file {}",
+            "estimated peak memory {} ({} while a checkpoint is written): particles and ghosts \
+             {}, neighbour lists {}, analysis accumulators {}, per-frame work {}; checkpoint \
+             file {}",
             human(self.running()),
             human(self.with_checkpoint()),
-            human(self.solver),
+            human(self.solver - self.pairs),
+            human(self.pairs),
             human(self.analysis),
             human(self.frame),
             human(self.checkpoint_file)
