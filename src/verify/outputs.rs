@@ -146,11 +146,18 @@ fn same_h5(a: &Path, b: &Path) -> Result<(), String> {
     Ok(())
 }
 
-#[cfg(not(feature = "hdf5"))]
-fn same_h5(a: &Path, b: &Path) -> Result<(), String> {
-    (std::fs::read(a).ok() == std::fs::read(b).ok())
+/// Without the format's reader: the bytes (an unreadable file is a difference).
+#[cfg(not(all(feature = "hdf5", feature = "netcdf")))]
+fn same_bytes(a: &Path, b: &Path) -> Result<(), String> {
+    let read = |p: &Path| std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()));
+    (read(a)? == read(b)?)
         .then_some(())
         .ok_or_else(|| "differs".into())
+}
+
+#[cfg(not(feature = "hdf5"))]
+fn same_h5(a: &Path, b: &Path) -> Result<(), String> {
+    same_bytes(a, b)
 }
 
 /// Every float of a particle frame by its bits (`==` would call −0 and +0 equal and NaN
@@ -212,7 +219,5 @@ fn same_nc(a: &Path, b: &Path) -> Result<(), String> {
 
 #[cfg(not(feature = "netcdf"))]
 fn same_nc(a: &Path, b: &Path) -> Result<(), String> {
-    (std::fs::read(a).ok() == std::fs::read(b).ok())
-        .then_some(())
-        .ok_or_else(|| "differs".into())
+    same_bytes(a, b)
 }

@@ -39,6 +39,18 @@ fn text(o: &Output) -> String {
     )
 }
 
+/// Run `cmd`, require success and a line of its output holding every needle; its text.
+fn succeeds_with_line(mut cmd: Command, needles: &[&str]) -> String {
+    let o = cmd.output().unwrap();
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(
+        t.lines().any(|l| needles.iter().all(|n| l.contains(n))),
+        "no line with {needles:?}: {t}"
+    );
+    t
+}
+
 /// Every file under `dir` with its bytes (to show a refusal changed nothing).
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     sphflume::verify::outputs::walk(dir)
@@ -227,31 +239,15 @@ fn test_progress_lines_off_a_terminal_and_quiet_prints_only_errors() {
         format!("out = \"offline\"\n[input]\npath = \"a/particles.h5\"\n{ANALYSIS}"),
     )
     .unwrap();
-    let o = bin()
-        .args(["--progress-every", "0.0001", "analyze"])
-        .arg(&afile)
-        .output()
-        .unwrap();
-    let t = text(&o);
-    assert!(o.status.success(), "{t}");
-    assert!(
-        t.lines()
-            .any(|l| l.contains("analyze progress:") && l.contains("frame ") && l.contains("ETA")),
-        "{t}"
-    );
+    let mut c = bin();
+    c.args(["--progress-every", "0.0001", "analyze"])
+        .arg(&afile);
+    succeeds_with_line(c, &["analyze progress:", "frame ", "ETA"]);
     // verify: runs counted; -q prints no table when everything passes.
-    let o = bin()
-        .args(["verify", "--case", "kernel_convergence", "--report"])
-        .arg(base.path().join("v"))
-        .output()
-        .unwrap();
-    let t = text(&o);
-    assert!(o.status.success(), "{t}");
-    assert!(
-        t.lines()
-            .any(|l| l.contains("verify progress:") && l.contains("run 1 of") && l.contains("ETA")),
-        "{t}"
-    );
+    let mut c = bin();
+    c.args(["verify", "--case", "kernel_convergence", "--report"])
+        .arg(base.path().join("v"));
+    let t = succeeds_with_line(c, &["verify progress:", "run 1 of", "ETA"]);
     assert!(t.contains("pass "), "{t}");
     let o = bin()
         .args(["-q", "verify", "--case", "kernel_convergence", "--report"])
