@@ -81,10 +81,13 @@ pub fn run(
 ) -> Result<Outcome, JobError> {
     let out = &opts.out;
     let ck_path = out.join(CHECKPOINT);
-    if let Start::Fresh(r) = &start {
-        // Before anything is created or moved: a refused scene leaves the directory as it was.
-        memory::check_fits(r, memory::machine_memory()).map_err(JobError::Input)?;
-    }
+    // A fresh scene is checked before anything is created or moved, so that a refused one
+    // leaves the directory as it was; a resumed one once its checkpoint is read.
+    let fits = |r: &Resolved| memory::check_fits(r, memory::machine_memory());
+    let early = match &start {
+        Start::Fresh(r) => Some(fits(r).map_err(JobError::Input)?),
+        _ => None,
+    };
     if matches!(start, Start::Fresh(_)) {
         std::fs::create_dir_all(out).map_err(io(out))?;
     } else if !out.is_dir() {
@@ -130,8 +133,10 @@ pub fn run(
             (r, Some(ck))
         }
     };
-    let estimate =
-        memory::check_fits(&resolved, memory::machine_memory()).map_err(JobError::Input)?;
+    let estimate = match early {
+        Some(e) => e,
+        None => fits(&resolved).map_err(JobError::Input)?,
+    };
     tracing::info!("{}", estimate.describe());
     let scene_toml = resolved.to_toml();
     let mut sim = Simulation::new(&resolved);

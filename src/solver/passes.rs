@@ -378,12 +378,13 @@ pub fn turbulence_pass(nbrs: &NeighbourList, ws: &mut Workspace, m: &KEpsilon, w
                     sk += f * (2.0 * m.nu + nu2 * m.inv_sigma_k) * (k[i] - k[j]);
                     se += f * (2.0 * m.nu + nu2 * m.inv_sigma_eps) * (eps[i] - eps[j]);
                 }
-                // Only the filter reads the stored gradient.
+                // With the filter, production comes from the filtered gradient below.
                 if m.filtered {
                     vg[a] = grad;
+                } else {
+                    inv[a] = KEpsilon::invariants(&grad);
+                    prod[a] = m.production(nut[i], inv[a]);
                 }
-                inv[a] = KEpsilon::invariants(&grad);
-                prod[a] = m.production(nut[i], inv[a]);
                 dk[a] = sk;
                 de[a] = se;
             }
