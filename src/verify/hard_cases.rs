@@ -167,6 +167,12 @@ impl Watch {
 
 super::every_step_sink!(Watch, "hard_case_watch");
 
+/// The stop is the stability guard's, with its diagnosis (the guard's message names step,
+/// particle, field, value and the allowed range; any other stop, e.g. a failed write, is not).
+fn guard_diagnosed(error: &str) -> bool {
+    error.starts_with("unstable at step")
+}
+
 /// Mean ν_T of the fluid particles with x in `band` (NaN without k-ε or particles there).
 fn band_nut(sim: &Simulation, band: [Real; 2]) -> Real {
     let Some(t) = &sim.fluid.turb else {
@@ -220,7 +226,7 @@ fn run(index: Real, ctx: &Ctx) -> CaseRun {
         // The guard's own error names step, particle, field, value and the allowed range.
         Err(e) => out.push(
             "stopped by the guard with its diagnosis",
-            Real::from(u8::from(e.starts_with("unstable at step"))),
+            Real::from(u8::from(guard_diagnosed(e))),
             "1 = yes",
         ),
         Ok(_) => {
@@ -285,5 +291,62 @@ mod tests {
         // A NaN velocity makes the gain NaN (a failed check), not a pass.
         let w = watched(|s| s.fluid.vel[0] = [Real::NAN, 0.0]);
         assert!(w.gain.is_nan());
+    }
+
+    #[test]
+    fn the_surf_zone_and_guard_checks_fail_what_they_must() {
+        let spec = super::super::spec::CaseSpec::parse(CASE.name, CASE.spec);
+        let gated = |run: &CaseRun, key: &str| {
+            super::super::gate(&spec, run, false)
+                .into_iter()
+                .find(|m| m.name == key)
+                .unwrap_or_else(|| panic!("{key} not gated"))
+        };
+        // The standard k-ε's runaway, ν_T = 0.3 m²/s over 13–15 m, on the quick start's
+        // particles: the band mean reads it and the check fails; the shipped level passes.
+        let r = crate::scene::from_str("pipelines/quickstart.toml", FLUME, &[]).unwrap();
+        let mut sim = Simulation::new(&r);
+        let key = "mean ν_T over 13–15 m at the end";
+        for (level, pass) in [(0.3, false), (3e-5, true)] {
+            let pos = sim.fluid.pos.clone();
+            let t = sim.fluid.turb.as_mut().expect("k-ε on");
+            for (nut, p) in t.nut.iter_mut().zip(&pos) {
+                if (13.0..15.0).contains(&p[0]) {
+                    *nut = level;
+                }
+            }
+            let nut = band_nut(&sim, [13.0, 15.0]);
+            assert!((nut - level).abs() <= 1e-12 * level, "{nut}");
+            let mut run = CaseRun::new(8.0, "synthetic");
+            run.push(key, nut, "m²/s");
+            assert_eq!(gated(&run, key).pass, pass, "ν_T = {level}");
+        }
+        // Without k-ε there is nothing to average: NaN, which fails.
+        let mut run = CaseRun::new(8.0, "synthetic");
+        sim.fluid.turb = None;
+        run.push(key, band_nut(&sim, [13.0, 15.0]), "m²/s");
+        assert!(!gated(&run, key).pass);
+        // A stop whose message is the guard's diagnosis passes; any other stop fails.
+        let guard = crate::solver::SolverError::Unphysical {
+            step: 7,
+            t: 0.1,
+            id: 3,
+            x: 1.0,
+            z: 0.5,
+            field: "rho",
+            value: 2e3,
+            allowed: "(500, 1500)".into(),
+        }
+        .to_string();
+        let key = "stopped by the guard with its diagnosis";
+        for (message, pass) in [(guard.as_str(), true), ("output: disk full", false)] {
+            let mut run = CaseRun::new(1.0, "synthetic");
+            run.push(
+                key,
+                Real::from(u8::from(guard_diagnosed(message))),
+                "1 = yes",
+            );
+            assert_eq!(gated(&run, key).pass, pass, "{message}");
+        }
     }
 }
