@@ -20,6 +20,9 @@ use std::sync::atomic::AtomicBool;
 /// Name of the checkpoint file in a job directory.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
+/// What `--resume` accepts, for its refusals.
+const RESUMABLE: &str = "allowed: a directory left by an interrupted or checkpointed run";
+
 /// Why a job did not complete.
 #[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
@@ -84,18 +87,18 @@ pub fn run(
     // A fresh scene is checked before anything is created or moved, so that a refused one
     // leaves the directory as it was; a resumed one once its checkpoint is read.
     let fits = |r: &Resolved| memory::check_fits(r, memory::machine_memory());
-    let early = match &start {
-        Start::Fresh(r) => Some(fits(r).map_err(JobError::Input)?),
-        _ => None,
-    };
-    if matches!(start, Start::Fresh(_)) {
+    let early = if let Start::Fresh(r) = &start {
+        let e = fits(r).map_err(JobError::Input)?;
         std::fs::create_dir_all(out).map_err(io(out))?;
-    } else if !out.is_dir() {
+        Some(e)
+    } else if out.is_dir() {
+        None
+    } else {
         return Err(JobError::Input(format!(
-            "{}: no such directory (allowed: a directory left by an interrupted or checkpointed run)",
+            "{}: no such directory ({RESUMABLE})",
             out.display()
         )));
-    }
+    };
     let _lock = lock::DirLock::acquire(out).map_err(|e| JobError::Input(e.to_string()))?;
     let (resolved, ck) = match start {
         Start::Fresh(r) => {
@@ -110,11 +113,8 @@ pub fn run(
             (*r, None)
         }
         Start::Resume | Start::ResumeTo(_) => {
-            let ck = Checkpoint::read(&ck_path).map_err(|e| {
-                JobError::Input(format!(
-                    "{e} (allowed: a directory left by an interrupted or checkpointed run)"
-                ))
-            })?;
+            let ck = Checkpoint::read(&ck_path)
+                .map_err(|e| JobError::Input(format!("{e} ({RESUMABLE})")))?;
             let mut r: Resolved = toml::from_str(&ck.scene).map_err(|e| {
                 JobError::Input(format!("{}: stored scene: {e}", ck_path.display()))
             })?;
