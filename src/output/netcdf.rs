@@ -121,7 +121,8 @@ impl NcFile {
         axis: &str,
         meta: VarMeta,
     ) -> Result<(), String> {
-        self.var(name, &[name], meta, None)?;
+        // CF forbids a _FillValue on a coordinate variable: every value is defined.
+        self.add(name, &[name], meta, None, false)?;
         let tmp = self.tmp.clone();
         let mut v = self.f().variable_mut(name).expect("just added");
         v.put_attribute("axis", axis)
@@ -149,6 +150,18 @@ impl NcFile {
         meta: VarMeta,
         chunk: Option<&[usize]>,
     ) -> Result<(), String> {
+        self.add(name, dims, meta, chunk, true)
+    }
+
+    /// [`NcFile::var`], with the NaN fill or without it (`fill`).
+    fn add(
+        &mut self,
+        name: &str,
+        dims: &[&str],
+        meta: VarMeta,
+        chunk: Option<&[usize]>,
+        fill: bool,
+    ) -> Result<(), String> {
         let tmp = self.tmp.clone();
         let e = |x| err(&tmp, name, x);
         let single = self.f32_fields && chunk.is_some();
@@ -161,12 +174,14 @@ impl NcFile {
             v.set_chunking(c).map_err(|x| err(&tmp, name, x))?;
             v.set_compression(4, true).map_err(|x| err(&tmp, name, x))?;
         }
-        if single {
-            v.set_fill_value(f32::NAN)
-        } else {
-            v.set_fill_value(Real::NAN)
+        if fill {
+            if single {
+                v.set_fill_value(f32::NAN)
+            } else {
+                v.set_fill_value(Real::NAN)
+            }
+            .map_err(|x| err(&tmp, name, x))?;
         }
-        .map_err(|x| err(&tmp, name, x))?;
         v.put_attribute("units", meta.units)
             .map_err(|x| err(&tmp, name, x))?;
         v.put_attribute("long_name", meta.long_name)

@@ -7,6 +7,7 @@ Prints 'N passed, M failed' and exits non-zero on any failure."""
 import sys
 from pathlib import Path
 
+import netCDF4
 import numpy as np
 from checks import Checks
 import vtk
@@ -83,5 +84,12 @@ line = sorted((adir / "vtp_surface").glob("*.vtp"))[-1]
 p.SetFileName(str(line))
 p.Update()
 check("surface .vtp: a polyline", p.GetOutput().GetNumberOfLines() == 1)
+
+# CF 1.8 §2.5.1: a coordinate variable (one named after its dimension) has no _FillValue.
+for path in sorted(adir.glob("*.nc")) + [single]:
+    with netCDF4.Dataset(path) as d:
+        for c in d.dimensions:
+            if c in d.variables:
+                check(f"{path.name}: coordinate {c} has no _FillValue", "_FillValue" not in d[c].ncattrs())
 
 check.finish()
