@@ -66,9 +66,15 @@ impl PhysicsSet {
             Some(scene::Viscosity::Laminar) => {
                 ViscosityModel::Laminar(viscosity::Laminar::new(s.fluid.kinematic_viscosity, h))
             }
-            Some(scene::Viscosity::Artificial { alpha }) => ViscosityModel::Artificial(
-                viscosity::Artificial::new(*alpha, s.fluid.sound_speed, h),
-            ),
+            Some(scene::Viscosity::Artificial {
+                alpha,
+                approaching_only,
+            }) => ViscosityModel::Artificial(viscosity::Artificial::new(
+                *alpha,
+                s.fluid.sound_speed,
+                h,
+                *approaching_only,
+            )),
         };
         Self {
             kernel: AnyKernel::new(s.physics.kernel, h),

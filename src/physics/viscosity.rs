@@ -111,15 +111,17 @@ pub struct Artificial {
     pub alpha: Real,
     alpha_c_h: Real,
     eta2: Real,
+    approaching_only: bool,
 }
 
 impl Artificial {
-    /// α, c, h.
-    pub fn new(alpha: Real, c: Real, h: Real) -> Self {
+    /// α, c, h, and whether the term acts on approaching pairs only (Monaghan's form).
+    pub fn new(alpha: Real, c: Real, h: Real, approaching_only: bool) -> Self {
         Self {
             alpha,
             alpha_c_h: alpha * c * h,
             eta2: 0.01 * h * h,
+            approaching_only,
         }
     }
 }
@@ -128,7 +130,7 @@ impl ViscousTerm for Artificial {
     #[inline(always)]
     fn pair(&self, p: &Pair) -> Vec2 {
         let vx = dot(p.v_ij, p.x_ij);
-        if vx >= 0.0 {
+        if vx >= 0.0 && self.approaching_only {
             return [0.0, 0.0];
         }
         // −m_j Π_ij ∇W with Π = −α c h vx / ((r² + η²) ρ̄) → +m_j α c h vx/((r²+η²) ρ̄) ∇W.

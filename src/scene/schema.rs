@@ -524,6 +524,11 @@ pub enum Viscosity {
     Artificial {
         /// α, dimensionless, 0–1. Typical 0.01–0.1.
         alpha: Real,
+        /// Act on approaching pairs only (v_ij·x_ij < 0), as Monaghan's form does. Default
+        /// true; false applies the same term to every pair, a linear viscosity α h c / 8 in
+        /// 2D (the standing wave's verification compares both).
+        #[serde(default = "yes", skip_serializing_if = "is_true")]
+        approaching_only: bool,
     },
 }
 
@@ -624,6 +629,9 @@ impl Default for Guard {
 
 fn yes() -> bool {
     true
+}
+fn is_true(b: &bool) -> bool {
+    *b
 }
 fn default_rho0() -> Real {
     1000.0

@@ -174,7 +174,7 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
         }
     }
     match &s.physics.viscosity {
-        Some(Viscosity::Artificial { alpha }) => {
+        Some(Viscosity::Artificial { alpha, .. }) => {
             c.range("physics.viscosity.alpha", *alpha, 0.0, 1.0, "0 to 1")
         }
         Some(Viscosity::Laminar) => c.positive("fluid.kinematic_viscosity", f.kinematic_viscosity),

@@ -7,7 +7,7 @@ mod run;
 
 pub use checkpoint::{scene_hash, Checkpoint, Schedule, SolverState};
 pub use counters::Counters;
-pub use passes::Workspace;
+pub use passes::{correction_matrices, velocity_gradient, Workspace};
 pub use run::{run, run_with, CheckpointFn, Control, FrameSink, RunSummary};
 
 use crate::boundary::{Ghosts, WallSet, WallState};

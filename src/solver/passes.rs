@@ -315,6 +315,64 @@ pub fn force_pass<V: ViscousTerm, const RENORM: bool, const TURB: bool>(
         });
 }
 
+/// One pair's share of the renormalised velocity gradient of particle i,
+/// ∇v_i += V_j (v_j − v_i) ⊗ L_i ∇_i W_ij, with ∇_i W_ij = `dwr` x_ij; returns L_i ∇_i W_ij.
+#[inline(always)]
+fn gradient_term(grad: &mut Mat2, l: &Mat2, x_ij: Vec2, dwr: Real, vj: Real, dv: Vec2) -> Vec2 {
+    let g = mat_vec(l, scale(x_ij, dwr));
+    grad[0][0] += vj * dv[0] * g[0];
+    grad[0][1] += vj * dv[0] * g[1];
+    grad[1][0] += vj * dv[1] * g[0];
+    grad[1][1] += vj * dv[1] * g[1];
+    g
+}
+
+/// The renormalisation matrices L_i of [`kinematics_pass`] alone, into `ws.corr` (the
+/// identity where B's smallest eigenvalue is below `min_eig`); returns how many fell back.
+pub fn correction_matrices<K: Kernel>(
+    kernel: &K,
+    nbrs: &NeighbourList,
+    ws: &mut Workspace,
+    min_eig: Real,
+) -> usize {
+    let n = ws.n_fluid;
+    ws.corr.resize(n, IDENTITY);
+    ws.drho.resize(n, 0.0);
+    ws.vx.resize(n, [0.0; 2]);
+    kinematics_pass::<K, crate::physics::diffusion::NoDiffusion, true, true, false, false>(
+        kernel,
+        &crate::physics::diffusion::NoDiffusion,
+        nbrs,
+        ws,
+        min_eig,
+        false,
+        0.0,
+    );
+    ws.n_uncorrected
+}
+
+/// The velocity gradient of [`turbulence_pass`] alone: `ws.vel_visc` differentiated over the
+/// pairs of `nbrs` with the correction `ws.corr` (the identity gives the plain gradient),
+/// at each of the first `ws.n_fluid` particles. The operator that the verification of the
+/// kernels (K-3 … K-5) measures.
+pub fn velocity_gradient(nbrs: &NeighbourList, ws: &Workspace) -> Vec<Mat2> {
+    let mut out = vec![[[0.0; 2]; 2]; ws.n_fluid];
+    let (pos, vel, vol, corr) = (&ws.pos, &ws.vel_visc, &ws.vol, &ws.corr);
+    out.par_chunks_mut(CHUNK)
+        .zip(nbrs.chunks.par_iter())
+        .for_each(|(out, ch)| {
+            for (a, grad) in out.iter_mut().enumerate().take(ch.len()) {
+                let i = ch.start + a;
+                for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
+                    let j = ch.j[q] as usize;
+                    let dv = sub(vel[j], vel[i]);
+                    gradient_term(grad, &corr[i], sub(pos[i], pos[j]), ch.dwr[q], vol[j], dv);
+                }
+            }
+        });
+    out
+}
+
 /// k-ε rates at the current state: velocity gradient (renormalised), production and the
 /// diffusion of k and ε (see [`crate::physics::turbulence`]).
 /// With `m.filtered`, production and invariants come from the velocity gradient averaged
@@ -366,13 +424,8 @@ pub fn turbulence_pass(nbrs: &NeighbourList, ws: &mut Workspace, m: &KEpsilon, w
                 for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
                     let j = ch.j[q] as usize;
                     let x_ij = sub(xi, pos[j]);
-                    let g = mat_vec(l, scale(x_ij, ch.dwr[q]));
                     let vj = vol[j];
-                    let dv = sub(vel[j], vi);
-                    grad[0][0] += vj * dv[0] * g[0];
-                    grad[0][1] += vj * dv[0] * g[1];
-                    grad[1][0] += vj * dv[1] * g[0];
-                    grad[1][1] += vj * dv[1] * g[1];
+                    let g = gradient_term(&mut grad, l, x_ij, ch.dwr[q], vj, sub(vel[j], vi));
                     let f = vj * dot(x_ij, g) / (dot(x_ij, x_ij) + m.eta2);
                     let nu2 = nut[i] + nut[j];
                     sk += f * (2.0 * m.nu + nu2 * m.inv_sigma_k) * (k[i] - k[j]);

@@ -127,10 +127,9 @@ impl DamBreakTracker {
         let (shift, front_rms, front_max) = best_shift(&front, &mm);
         let mut raw = [Real::INFINITY, Real::NEG_INFINITY];
         for &(t, z) in &mm {
-            if let Some(zs) = interp(&front, t) {
-                let e = (zs - z) / z;
-                raw = [-super::worst(-raw[0], -e), super::worst(raw[1], e)];
-            }
+            // A reference point outside the run's record (a run cut short) is a failed point.
+            let e = interp(&front, t).map_or(Real::NAN, |zs| (zs - z) / z);
+            raw = [-super::worst(-raw[0], -e), super::worst(raw[1], e)];
         }
         let mut height_max = super::EMPTY;
         for (tau, h) in parse_xy(MM_HEIGHT) {
@@ -316,13 +315,16 @@ pub fn smooth(series: &[(Real, Real)], width: Real) -> Vec<(Real, Real)> {
     out
 }
 
-/// Max of `series` over τ ∈ [a, b]: (τ, value).
+/// Max of `series` over τ ∈ [a, b]: (τ, value); NaN for both when a sample there is NaN
+/// (a comparison would skip it) and −∞ for the value when the window is empty.
 pub fn window_max(series: &[(Real, Real)], a: Real, b: Real) -> (Real, Real) {
     series
         .iter()
         .filter(|p| p.0 >= a && p.0 <= b)
         .fold((Real::NAN, Real::NEG_INFINITY), |m, p| {
-            if p.1 > m.1 {
+            if p.1.is_nan() || m.1.is_nan() {
+                (Real::NAN, Real::NAN)
+            } else if p.1 > m.1 {
                 *p
             } else {
                 m
@@ -630,4 +632,20 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     out.figures.extend(p.figures);
     out.label = format!("a/Σ = H/Σ = {n}");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN inside the window spoils the peak (the comparison would skip it), an empty
+    /// window has no peak, and a clean window gives its largest sample.
+    #[test]
+    fn window_max_fails_on_nan_and_empty() {
+        let s = [(0.0, 1.0), (1.0, 3.0), (2.0, 2.0)];
+        assert_eq!(window_max(&s, 0.0, 2.0), (1.0, 3.0));
+        let bad = [(0.0, 1.0), (1.0, Real::NAN), (2.0, 2.0)];
+        assert!(window_max(&bad, 0.0, 2.0).1.is_nan());
+        assert_eq!(window_max(&s, 5.0, 6.0).1, Real::NEG_INFINITY);
+    }
 }

@@ -15,14 +15,24 @@ pub const CASE: CaseDef = CaseDef {
 };
 
 /// (t, k of particle 0) per step, and whether k stayed uniform and the fluid at rest.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Decay {
     /// Samples.
     pub history: Vec<(Real, Real)>,
-    /// Largest |k_i − k_0| at the end.
+    /// Largest |k_i − k_0| over every step ([`super::EMPTY`] before the first).
     pub spread: Real,
-    /// Largest |v| at the end.
+    /// Largest |v| over every step.
     pub speed: Real,
+}
+
+impl Default for Decay {
+    fn default() -> Self {
+        Self {
+            history: Vec::new(),
+            spread: super::EMPTY,
+            speed: super::EMPTY,
+        }
+    }
 }
 
 impl FrameSink for Decay {
@@ -38,14 +48,15 @@ impl FrameSink for Decay {
     fn step(&mut self, sim: &Simulation) -> Result<(), String> {
         let t = sim.fluid.turb.as_ref().ok_or("k-epsilon is off")?;
         self.history.push((sim.t, t.k[0]));
-        self.spread = t.k.iter().fold(super::EMPTY, |m: Real, &v| {
+        // The worst over the run, so that a transient that dies out still counts.
+        self.spread = t.k.iter().fold(self.spread, |m: Real, &v| {
             super::worst(m, (v - t.k[0]).abs())
         });
         self.speed = sim
             .fluid
             .vel
             .iter()
-            .fold(super::EMPTY, |m: Real, v| super::worst(m, v[0].hypot(v[1])));
+            .fold(self.speed, |m: Real, v| super::worst(m, v[0].hypot(v[1])));
         Ok(())
     }
 }
@@ -67,8 +78,15 @@ fn line_residual(t: &[Real], y: &[Real]) -> Real {
 }
 
 /// The exponent n fitted without assuming t0: k^(−1/n) is linear in t exactly when n is
-/// right; golden-section search on the straight-line residual over n ∈ [0.5, 2].
+/// right; golden-section search on the straight-line residual over n ∈ [0.5, 2]. NaN when a
+/// sample is not finite (the search would otherwise end at a bound and report it).
 pub fn fit_exponent(history: &[(Real, Real)]) -> Real {
+    if history
+        .iter()
+        .any(|p| !(p.0.is_finite() && p.1.is_finite()))
+    {
+        return Real::NAN;
+    }
     let k0 = history[0].1;
     let t: Vec<Real> = history.iter().map(|p| p.0).collect();
     let resid = |n: Real| {
@@ -98,14 +116,15 @@ pub fn measure(ctx: &Ctx, sets: &[String]) -> (CaseRun, Decay) {
         &mut [&mut d],
     );
     let mut out = CaseRun::new(1.0, "Σ = 0.1 m, 400 particles").with_sim(&s);
-    let c2 = s
+    // The theory's constants from the resolved scene, so that `verify --set` moves both.
+    let (c2, eps0) = s
         .sim
         .resolved
         .scene
         .physics
         .turbulence
         .as_ref()
-        .map_or(1.92, |t| t.c_eps2);
+        .map_or((Real::NAN, Real::NAN), |t| (t.c_eps2, t.eps0));
     let n_th = 1.0 / (c2 - 1.0);
     if d.history.len() >= 2 {
         let n_fit = fit_exponent(&d.history);
@@ -119,8 +138,8 @@ pub fn measure(ctx: &Ctx, sets: &[String]) -> (CaseRun, Decay) {
             d.history.last().unwrap().0,
             d.history.last().unwrap().1,
         );
-        // t0 = k0/((C_ε2 − 1) ε0) with ε0 = k0 in the scene.
-        let t0 = n_th * k0 / 0.01;
+        // t0 = k0/((C_ε2 − 1) ε0).
+        let t0 = n_th * k0 / eps0;
         let k_exact = k0 * (1.0 + t_end / t0).powf(-n_th);
         out.push(
             "k(t_end) / closed form − 1",
@@ -161,4 +180,26 @@ pub fn measure(ctx: &Ctx, sets: &[String]) -> (CaseRun, Decay) {
 
 fn run(_res: Real, ctx: &Ctx) -> CaseRun {
     measure(ctx, &[]).0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fit recovers the exponent of an exact power-law decay (golden section over 80
+    /// steps: the bracket is far below 1e-6), and a NaN sample gives NaN, not a bound of
+    /// the search.
+    #[test]
+    fn fit_exponent_recovers_n_and_fails_on_nan() {
+        let (n, t0) = (1.087, 5.0);
+        let mut h: Vec<(Real, Real)> = (0..200)
+            .map(|i| {
+                let t = 0.1 * i as Real;
+                (t, 0.01 * (1.0 + t / t0).powf(-n))
+            })
+            .collect();
+        assert!((fit_exponent(&h) - n).abs() < 1e-6);
+        h[50].1 = Real::NAN;
+        assert!(fit_exponent(&h).is_nan());
+    }
 }

@@ -5,7 +5,9 @@
 //! three kernels. No solver run: the operators are evaluated directly on lattices.
 use super::{case_file, CaseDef, CaseRun, Ctx, Figure};
 use crate::kernel::{integral, AnyKernel, Kernel, KernelKind};
-use crate::real::Real;
+use crate::neighbours::{CellList, NeighbourList};
+use crate::real::{Mat2, Real, Vec2, IDENTITY};
+use crate::solver::{correction_matrices, velocity_gradient, Workspace};
 use crate::with_kernel;
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -41,9 +43,56 @@ impl Rng {
     }
 }
 
+/// The solver's operators on particles `pos` (the first `n` queried, the rest images that
+/// complete their supports), for the scalar `f` carried as the x velocity: the neighbour
+/// list of the solver's search, and the velocity gradient of its turbulence pass, plain
+/// (L = I) and corrected (L from its kinematics pass, inverted wherever B is: `min_eig` 0).
+/// Returns (Σ_j V_j f_j W_ij with self, plain ∇f, corrected ∇f) per queried particle.
+fn solver_operators<K: Kernel>(
+    k: &K,
+    pos: &[Vec2],
+    n: usize,
+    vol: Real,
+    f: &[Real],
+) -> (Vec<Real>, Vec<Vec2>, Vec<Vec2>) {
+    let mut cells = CellList::default();
+    cells.build(pos, k.support_radius());
+    let mut nbrs = NeighbourList::default();
+    nbrs.build(k, &cells, pos, n);
+    let vel: Vec<Vec2> = f.iter().map(|&v| [v, 0.0]).collect();
+    let mut ws = Workspace {
+        n_fluid: n,
+        pos: pos.to_vec(),
+        vol: vec![vol; pos.len()],
+        mass: vec![vol; pos.len()],
+        rho: vec![1.0; pos.len()],
+        vel_cont: vel.clone(),
+        vel_visc: vel,
+        corr: vec![IDENTITY; n],
+        ..Default::default()
+    };
+    let plain = velocity_gradient(&nbrs, &ws);
+    correction_matrices(k, &nbrs, &mut ws, 0.0);
+    let corrected = velocity_gradient(&nbrs, &ws);
+    let mut interp = vec![0.0; n];
+    for ch in &nbrs.chunks {
+        for a in 0..ch.len() {
+            let i = ch.start + a;
+            let pairs = ch.offsets[a] as usize..ch.offsets[a + 1] as usize;
+            interp[i] = vol * f[i] * k.w(0.0)
+                + pairs
+                    .map(|q| vol * f[ch.j[q] as usize] * ch.w[q])
+                    .sum::<Real>();
+        }
+    }
+    let row = |g: Vec<Mat2>| g.into_iter().map(|m| m[0]).collect();
+    (interp, row(plain), row(corrected))
+}
+
 /// rms errors over all particles of the periodic n × n lattice (cell centres, ±`jitter`·Σ):
 /// (interpolation, plain gradient, renormalised gradient), gradients as |G − ∇f|/k with
-/// k = 2π as in the computed table.
+/// k = 2π as in the computed table; the operators are the solver's ([`solver_operators`]),
+/// periodic through images of the particles within a support of the square's edges.
 fn operator_errors(kind: KernelKind, hdx: Real, n: usize, jitter: Real) -> [Real; 3] {
     let dx = 1.0 / n as Real;
     let h = hdx * dx;
@@ -65,70 +114,50 @@ fn operator_errors(kind: KernelKind, hdx: Real, n: usize, jitter: Real) -> [Real
             -2.0 * PI * (2.0 * PI * x[0]).sin() * (2.0 * PI * x[1]).sin(),
         ]
     };
-    let vals: Vec<Real> = pos.iter().map(|&x| f(x)).collect();
-    let m = (2.0 * hdx + 2.0 * jitter).ceil() as isize + 1;
-    let vol = dx * dx;
-    let wrap = |d: Real| d - d.round();
-    with_kernel!(any, k => {
-        let (mut e_int, mut e_plain, mut e_corr) = (0.0, 0.0, 0.0);
-        for j in 0..n {
-            for i in 0..n {
-                let a = j * n + i;
-                let (xa, fa) = (pos[a], vals[a]);
-                let mut interp = vol * fa * k.w(0.0);
-                let mut g = [0.0; 2];
-                let mut bm = [[0.0; 2]; 2];
-                for dj in -m..=m {
-                    for di in -m..=m {
-                        if di == 0 && dj == 0 {
-                            continue;
-                        }
-                        let ii = (i as isize + di).rem_euclid(n as isize) as usize;
-                        let jj = (j as isize + dj).rem_euclid(n as isize) as usize;
-                        let b = jj * n + ii;
-                        // x_b − x_a by the minimum image (2h < 1/2 for every n used).
-                        let d = [wrap(pos[b][0] - xa[0]), wrap(pos[b][1] - xa[1])];
-                        let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                        if r >= k.support_radius() {
-                            continue;
-                        }
-                        interp += vol * vals[b] * k.w(r);
-                        // ∇_a W_ab = dwr · (x_a − x_b) = −dwr · d.
-                        let dw = k.dwdr_over_r(r);
-                        let gw = [-dw * d[0], -dw * d[1]];
-                        g[0] += vol * (vals[b] - fa) * gw[0];
-                        g[1] += vol * (vals[b] - fa) * gw[1];
-                        for r_ in 0..2 {
-                            for c in 0..2 {
-                                bm[r_][c] += vol * d[r_] * gw[c];
-                            }
-                        }
-                    }
+    // Images: every copy shifted by a unit in x and/or z that lies within a support (plus
+    // the jitter) of the square; f is periodic, so an image carries its original's value.
+    let margin = with_kernel!(any, k => k.support_radius()) + dx;
+    let nn = n * n;
+    let mut vals: Vec<Real> = pos.iter().map(|&x| f(x)).collect();
+    for sx in [-1.0, 0.0, 1.0] {
+        for sz in [-1.0, 0.0, 1.0] {
+            if sx == 0.0 && sz == 0.0 {
+                continue;
+            }
+            for a in 0..nn {
+                let p = [pos[a][0] + sx, pos[a][1] + sz];
+                if p.iter().all(|&c| c > -margin && c < 1.0 + margin) {
+                    pos.push(p);
+                    vals.push(vals[a]);
                 }
-                // Corrected: solve Bᵀ G = g (B = Σ V x_ba ⊗ ∇W; exact for linear f).
-                let det = bm[0][0] * bm[1][1] - bm[0][1] * bm[1][0];
-                let gc = [
-                    (bm[1][1] * g[0] - bm[1][0] * g[1]) / det,
-                    (-bm[0][1] * g[0] + bm[0][0] * g[1]) / det,
-                ];
-                let ge = grad(xa);
-                e_int += (interp - fa).powi(2);
-                e_plain += ((g[0] - ge[0]).powi(2) + (g[1] - ge[1]).powi(2)) / (4.0 * PI * PI);
-                e_corr += ((gc[0] - ge[0]).powi(2) + (gc[1] - ge[1]).powi(2)) / (4.0 * PI * PI);
             }
         }
-        let nn = (n * n) as Real;
-        [(e_int / nn).sqrt(), (e_plain / nn).sqrt(), (e_corr / nn).sqrt()]
-    })
+    }
+    let (interp, plain, corr) =
+        with_kernel!(any, k => solver_operators(&k, &pos, nn, dx * dx, &vals));
+    let (mut e_int, mut e_plain, mut e_corr) = (0.0, 0.0, 0.0);
+    for a in 0..nn {
+        let (fa, ge) = (vals[a], grad(pos[a]));
+        e_int += (interp[a] - fa).powi(2);
+        e_plain +=
+            ((plain[a][0] - ge[0]).powi(2) + (plain[a][1] - ge[1]).powi(2)) / (4.0 * PI * PI);
+        e_corr += ((corr[a][0] - ge[0]).powi(2) + (corr[a][1] - ge[1]).powi(2)) / (4.0 * PI * PI);
+    }
+    let nn = nn as Real;
+    [
+        (e_int / nn).sqrt(),
+        (e_plain / nn).sqrt(),
+        (e_corr / nn).sqrt(),
+    ]
 }
 
 /// K-3: max relative error of the corrected gradient of f = 3x − 2y on a ±0.3Σ jittered
-/// 12 × 12 patch, edge particles (truncated support) included.
+/// 12 × 12 patch, edge particles (truncated support) included, by the solver's operators.
 fn linear_gradient_error(kind: KernelKind, hdx: Real) -> Real {
     let (n, dx) = (12usize, 0.1);
     let any = AnyKernel::new(kind, hdx * dx);
     let mut rng = Rng(42);
-    let pos: Vec<[Real; 2]> = (0..n * n)
+    let pos: Vec<Vec2> = (0..n * n)
         .map(|a| {
             [
                 ((a % n) as Real + 0.3 * rng.sym()) * dx,
@@ -136,37 +165,13 @@ fn linear_gradient_error(kind: KernelKind, hdx: Real) -> Real {
             ]
         })
         .collect();
-    let f = |x: [Real; 2]| 3.0 * x[0] - 2.0 * x[1];
-    let vol = dx * dx;
-    with_kernel!(any, k => {
-        let mut worst = super::EMPTY;
-        for &xa in &pos {
-            let mut g = [0.0; 2];
-            let mut bm = [[0.0; 2]; 2];
-            for &xb in &pos {
-                let d = [xb[0] - xa[0], xb[1] - xa[1]];
-                let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                if r == 0.0 || r >= k.support_radius() {
-                    continue;
-                }
-                let dw = k.dwdr_over_r(r);
-                let gw = [-dw * d[0], -dw * d[1]];
-                for c in 0..2 {
-                    g[c] += vol * (f(xb) - f(xa)) * gw[c];
-                    for r_ in 0..2 {
-                        bm[r_][c] += vol * d[r_] * gw[c];
-                    }
-                }
-            }
-            let det = bm[0][0] * bm[1][1] - bm[0][1] * bm[1][0];
-            let gc = [
-                (bm[1][1] * g[0] - bm[1][0] * g[1]) / det,
-                (-bm[0][1] * g[0] + bm[0][0] * g[1]) / det,
-            ];
-            let e = ((gc[0] - 3.0).powi(2) + (gc[1] + 2.0).powi(2)).sqrt() / 13f64.sqrt();
-            worst = super::worst(worst, e);
-        }
-        worst
+    let vals: Vec<Real> = pos.iter().map(|x| 3.0 * x[0] - 2.0 * x[1]).collect();
+    let (_, _, corr) = with_kernel!(any, k => solver_operators(&k, &pos, n * n, dx * dx, &vals));
+    corr.iter().fold(super::EMPTY, |w, g| {
+        super::worst(
+            w,
+            ((g[0] - 3.0).powi(2) + (g[1] + 2.0).powi(2)).sqrt() / 13f64.sqrt(),
+        )
     })
 }
 

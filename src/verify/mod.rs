@@ -493,7 +493,10 @@ pub fn run_suite(
             for t in &spec.trend {
                 let (a, b) = (runs[0].get(&t.metric), runs[runs.len() - 1].get(&t.metric));
                 let value = match (a, b) {
-                    (Some(a), Some(b)) if a != 0.0 => b.abs() / a.abs(),
+                    // A non-finite end fails: an infinite coarsest value would give 0.
+                    (Some(a), Some(b)) if a != 0.0 && a.is_finite() && b.is_finite() => {
+                        b.abs() / a.abs()
+                    }
                     _ => Real::NAN,
                 };
                 let m = Metric {

@@ -80,7 +80,8 @@ impl FrameSink for Means {
         let mut force = 0.0;
         for i in 0..f.len().min(ws.u_tau.len()) {
             let t = ws.u_tau[i];
-            if t >= 0.0 {
+            // −1 marks a particle off the first row; a NaN u_τ spoils the stress, as it must.
+            if t >= 0.0 || t.is_nan() {
                 force += f.mass[i] * t * t / self.spacing;
             }
         }

@@ -175,8 +175,12 @@ fn height_errors(gauges: &SurfaceGauges, xs: &[Real]) -> Vec<(String, Real, Real
         .collect()
 }
 
-/// The largest error by magnitude (NaN if any is NaN).
+/// The largest error by magnitude (NaN if any is NaN or there is none).
 fn worst(v: impl Iterator<Item = Real>) -> Real {
+    let mut v = v.peekable();
+    if v.peek().is_none() {
+        return Real::NAN;
+    }
     v.fold(0.0, |w: Real, e| {
         if e.is_nan() || w.is_nan() {
             Real::NAN
@@ -276,4 +280,17 @@ fn push_worst(out: &mut CaseRun, prefix: &str, errors: &[(String, Real, Real)]) 
     let t = worst(errors.iter().map(|e| e.2));
     out.push(&format!("{prefix}worst H error, 1L–3L"), h, "relative");
     out.push(&format!("{prefix}worst T error, 1L–3L"), t, "relative");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The worst error keeps its sign, and NaN or no gauge at all is a failure (NaN).
+    #[test]
+    fn worst_error_fails_on_nan_and_on_nothing() {
+        assert_eq!(worst([0.01, -0.03, 0.02].into_iter()), -0.03);
+        assert!(worst([0.01, Real::NAN].into_iter()).is_nan());
+        assert!(worst(std::iter::empty()).is_nan());
+    }
 }

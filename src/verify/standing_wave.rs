@@ -118,9 +118,25 @@ pub fn fit(history: &[(Real, Real, Real)]) -> ModeFit {
 /// history, the linear period and the wavenumber.
 pub type ModeRun = (CaseRun, ModeFit, Vec<(Real, Real, Real)>, Real, Real);
 
+/// Monaghan's artificial viscosity in a standing-wave run: α, and whether it acts on
+/// approaching pairs only (his form) or on every pair.
+#[derive(Debug, Clone, Copy)]
+pub struct ArtificialRun {
+    /// α.
+    pub alpha: Real,
+    /// Approaching pairs only.
+    pub approaching_only: bool,
+}
+
 /// One standing-wave run: `periods` periods at `ppw` particles per wavelength, viscosity ν,
-/// and optionally Monaghan's artificial viscosity α instead of the laminar term.
-pub fn run_one(ppw: Real, periods: Real, nu: Real, alpha: Option<Real>, ctx: &Ctx) -> ModeRun {
+/// and optionally Monaghan's artificial viscosity instead of the laminar term.
+pub fn run_one(
+    ppw: Real,
+    periods: Real,
+    nu: Real,
+    artificial: Option<ArtificialRun>,
+    ctx: &Ctx,
+) -> ModeRun {
     let (length, depth, g) = (1.0, 0.5, 9.81);
     let (k, omega) = standing_wave_k_omega(length, 1, depth, g);
     let t_lin = 2.0 * std::f64::consts::PI / omega;
@@ -129,9 +145,10 @@ pub fn run_one(ppw: Real, periods: Real, nu: Real, alpha: Option<Real>, ctx: &Ct
         format!("fluid.kinematic_viscosity={nu}"),
         format!("time.end={}", periods * t_lin),
     ];
-    if let Some(a) = alpha {
+    if let Some(a) = artificial {
         sets.push(format!(
-            "physics.viscosity={{model=\"artificial\",alpha={a}}}"
+            "physics.viscosity={{model=\"artificial\",alpha={},approaching_only={}}}",
+            a.alpha, a.approaching_only
         ));
     }
     let mut tracker = ModeTracker::default();
@@ -154,16 +171,21 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     // beyond, so that every resolution models the same Re and the error can converge
     // (Colagrossi et al. 2013 refine at fixed Re).
     let alpha = 0.02 * ppw / 50.0;
-    let (mut out, fv, hv, t_lin, k) = run_one(ppw, 10.0, 1e-6, Some(alpha), ctx);
+    let monaghan = ArtificialRun {
+        alpha,
+        approaching_only: true,
+    };
+    let (mut out, fv, hv, t_lin, k) = run_one(ppw, 10.0, 1e-6, Some(monaghan), ctx);
     let omega = 2.0 * std::f64::consts::PI / t_lin;
     let u_peak = 2.0 * amp * omega / (k * k * length * depth);
-    // h of the scene as run (the user may `--set physics.hdx`), for the theory's ν_art.
-    let hdx = crate::scene::from_str("verification/standing_wave/scene.toml", SCENE, ctx.sets)
+    // h and c0 of the scene as run (the user may `--set` either), for the theory's ν_art.
+    let scene = crate::scene::from_str("verification/standing_wave/scene.toml", SCENE, ctx.sets)
         .expect("embedded scenes are valid and overrides were checked by the caller")
-        .scene
-        .physics
-        .hdx;
-    let (h, c0) = (hdx * 2.0 * length / ppw, 22.0);
+        .scene;
+    let (h, c0) = (
+        scene.physics.hdx * 2.0 * length / ppw,
+        scene.fluid.sound_speed,
+    );
     let nu_art = alpha * h * c0 / 8.0;
     out.push("kA", k * amp, "—");
     out.push(
@@ -187,6 +209,31 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         "relative",
     );
     out.push("decay rate γ (artificial viscosity)", fv.gamma, "1/s");
+    // The experiment behind the halving: the same term on every pair is a linear viscosity
+    // αhc0/8, whose decay is the usual 2(ν + αhc0/8)k².
+    let all_pairs = ArtificialRun {
+        approaching_only: false,
+        ..monaghan
+    };
+    let (ap, fa, _, _, _) = run_one(ppw, 10.0, 1e-6, Some(all_pairs), ctx);
+    out.steps += ap.steps;
+    out.wall_seconds += ap.wall_seconds;
+    // Reported only: a failed variant shows as NaN, not as a failure of the case.
+    let g_all = if ap.error.is_some() {
+        Real::NAN
+    } else {
+        fa.gamma
+    };
+    out.push(
+        "artificial term on every pair: γ / (2(ν + αhc0/8)k²) − 1",
+        g_all / (2.0 * (1e-6 + nu_art) * k * k) - 1.0,
+        "relative",
+    );
+    out.push(
+        "approaching pairs only: γ / (2(ν + αhc0/8)k²) − 1",
+        fv.gamma / (2.0 * (1e-6 + nu_art) * k * k) - 1.0,
+        "relative",
+    );
     out.push(
         "initial mode amplitude / A − 1",
         fv.first_peak / u_peak - 1.0,
@@ -232,9 +279,20 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
             .filter(|p| p.0 >= a && p.0 < b)
             .map(|p| p.2)
             .collect();
-        v.iter().sum::<Real>() / v.len().max(1) as Real
+        // An empty window is no measurement: NaN, which no check accepts.
+        if v.is_empty() {
+            Real::NAN
+        } else {
+            v.iter().sum::<Real>() / v.len() as Real
+        }
     };
+    // Fewer than two periods would compare a window with itself.
     let t_end = hi.last().map_or(0.0, |p| p.0);
+    let t_end = if t_end >= 2.0 * t_lin {
+        t_end
+    } else {
+        Real::NAN
+    };
     let drift = 2.0 * (mean_over(t_end - t_lin, t_end) - mean_over(0.0, t_lin));
     out.push("SW-3 mean-level drift / A", drift / amp, "relative");
     let thin = |h: &[(Real, Real, Real)]| -> Vec<(Real, Real)> {

@@ -94,7 +94,10 @@ fn test_set_overrides_values_tables_and_array_items() {
     );
     assert_eq!(
         r.scene.physics.viscosity,
-        Some(sphflume::scene::Viscosity::Artificial { alpha: 0.05 })
+        Some(sphflume::scene::Viscosity::Artificial {
+            alpha: 0.05,
+            approaching_only: true
+        })
     );
     let bad =
         scene::from_str("dam.toml", DAM, &sets(&["walls.3.condition=free-slip"])).unwrap_err();
