@@ -34,7 +34,9 @@ pub struct FlumeReport {
     pub breakers: Vec<crate::analysis::pipeline::BreakerRecord>,
     /// (f) ω of the time-mean flow in the Fig. 7 region onshore of Section 0, per band: (name, z range
     /// of the nodes used, min, median, max).
-    pub section0_vorticity: Vec<(String, [Real; 2], [Real; 3])>,
+    pub section0_vorticity: Vec<Band>,
+    /// The kernel coverage at which a grid node counts as wet in a sample.
+    pub coverage_min: Real,
     /// (f) Figs. 8, 10 and 11 in numbers, over the reach [`REACH`]: the frames before, during
     /// and after splash-down, then the time-mean flow.
     pub surface: Vec<SurfaceRow>,
@@ -172,38 +174,35 @@ fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
 /// Section 0 of the paper (x = 14.6 m).
 const SECTION0_X: Real = 14.6;
 
-/// ω of the time-mean velocity in the paper's Fig. 7 region: the grid columns nearest the ten
-/// verticals 1–10 cm onshore of x = `x0` (its measuring sections, 1 cm apart), in two
-/// bands: the upper column (still-water level down to 0.07 m below it, the paper's "upper
-/// water column") and 1–4 cm above the local bed (`bed_at`; the analysis sees no wall ghosts,
-/// so nodes on the bed read half a kernel and are masked). Only nodes wet in at least 95 %
-/// of the samples (below the troughs) with a mean kernel coverage of at least one half count.
+/// The fields of one mean grid that the Fig. 7 bands need (node n = k·nx + i).
+struct MeanGrid {
+    dx: Real,
+    x: Vec<Real>,
+    z: Vec<Real>,
+    u: Vec<Real>,
+    w: Vec<Real>,
+    counts: Vec<Real>,
+}
+
+/// A Fig. 7 band: its name, the z range of its nodes and ω's [min, median, max] there.
+pub type Band = (String, [Real; 2], [Real; 3]);
+
+/// ω of the time-mean velocity at the paper's Fig. 7 measuring points, from the finest mean
+/// grid of run directory `dir` whose x range holds them.
 #[cfg(feature = "netcdf")]
 fn section_vorticity(
     dir: &Path,
     x0: Real,
     level: Real,
+    min_count: Real,
     bed_at: impl Fn(Real) -> Option<Real>,
-) -> Vec<(String, [Real; 2], [Real; 3])> {
-    let verticals: Vec<Real> = (1..=10).map(|k| x0 + 0.01 * k as Real).collect();
-    /// The fields of one mean grid that the bands need.
-    struct MeanGrid {
-        dx: Real,
-        x: Vec<Real>,
-        z: Vec<Real>,
-        om: Vec<Real>,
-        wet: Vec<Real>,
-        cov: Vec<Real>,
-    }
-    // The finest mean grid whose x range holds x0.
+) -> Vec<Band> {
     let mut best: Option<MeanGrid> = None;
     for f in mean_files(dir) {
-        let Some([x, z, om, wet, cov]) =
-            nc_vars(&f, ["x", "z", "omega", "wet_fraction", "coverage"])
-        else {
+        let Some([x, z, u, w, counts]) = nc_vars(&f, ["x", "z", "u", "w", "counts"]) else {
             continue;
         };
-        if x.len() < 2 || verticals[0] < x[0] || verticals[9] > x[x.len() - 1] {
+        if x.len() < 2 || x0 + 0.01 < x[0] || x0 + 0.10 > x[x.len() - 1] {
             continue;
         }
         let dx = x[1] - x[0];
@@ -212,28 +211,66 @@ fn section_vorticity(
                 dx,
                 x,
                 z,
-                om,
-                wet,
-                cov,
+                u,
+                w,
+                counts,
             });
         }
     }
-    let Some(MeanGrid {
-        x, z, om, wet, cov, ..
-    }) = best
-    else {
-        return Vec::new();
-    };
+    best.map_or_else(Vec::new, |g| fig7_bands(&g, x0, level, min_count, bed_at))
+}
+
+/// The Fig. 7 bands on mean grid `g`. The paper's measuring points (De Padova et al. 2018,
+/// §2) are ten verticals 1–10 cm onshore of Section 0 (`x0`), sampled from the still-water
+/// level `level` down, 1 cm apart in the top 4 cm (between the troughs and still water, where
+/// a probe reads only while it is wet) and 0.5 cm apart below. Here: the grid columns
+/// nearest those verticals, in two bands, the upper column (still water down to 0.07 m below
+/// it, the paper's "upper water column") and 1–4 cm above the local bed (`bed_at`). A node
+/// counts where it is wet in at least `min_count` samples (as many as the window has waves;
+/// whether a sample is wet is the analysis's `coverage_min`, in the flume scenes a kernel
+/// coverage ≥ ½, below the free surface). ω = ∂U/∂z − ∂V/∂x is taken again from the mean
+/// U, V of those nodes only, so that a node's differences never lean on a neighbour above
+/// the crests whose mean rests on a few samples (one-sided there, as at the paper's top
+/// measuring point).
+fn fig7_bands(
+    g: &MeanGrid,
+    x0: Real,
+    level: Real,
+    min_count: Real,
+    bed_at: impl Fn(Real) -> Option<Real>,
+) -> Vec<Band> {
+    let MeanGrid {
+        x, z, u, w, counts, ..
+    } = g;
     let nx = x.len();
-    let mut cols: Vec<usize> = verticals
-        .iter()
-        .map(|&xv| {
+    let grid = crate::analysis::grid::Grid {
+        name: String::new(),
+        origin: [x[0], z[0]],
+        spacing: [
+            x.get(1).map_or(1.0, |x1| x1 - x[0]),
+            z.get(1).map_or(1.0, |z1| z1 - z[0]),
+        ],
+        nx,
+        nz: z.len(),
+    };
+    let keep = |f: &[Real]| -> Vec<Real> {
+        f.iter()
+            .zip(counts)
+            .map(|(&v, &c)| if c >= min_count { v } else { Real::NAN })
+            .collect()
+    };
+    let om = crate::analysis::derived::vorticity(&grid, &keep(u), &keep(w));
+    let mut cols: Vec<usize> = (1..=10)
+        .map(|k| {
+            let xv = x0 + 0.01 * k as Real;
             (0..nx)
                 .min_by(|&a, &b| (x[a] - xv).abs().total_cmp(&(x[b] - xv).abs()))
                 .unwrap_or(0)
         })
         .collect();
     cols.dedup();
+    // Rounding slack only, so that a node on a band's edge counts.
+    let tol = 1e-6 * grid.spacing[1].abs();
     let upper = |_: Real| Some((level - 0.07, level));
     let near_bed = |xc: Real| bed_at(xc).map(|b| (b + 0.01, b + 0.04));
     /// A band's z range (lo, hi) at a column's x, if it has one there.
@@ -250,9 +287,9 @@ fn section_vorticity(
                 let Some((lo, hi)) = range(x[i]) else {
                     continue;
                 };
-                for k in (0..z.len()).filter(|&k| z[k] >= lo && z[k] <= hi) {
+                for k in (0..z.len()).filter(|&k| z[k] >= lo - tol && z[k] <= hi + tol) {
                     let n = k * nx + i;
-                    if wet[n] >= 0.95 && cov[n] >= 0.5 && om[n].is_finite() {
+                    if om[n].is_finite() {
                         v.push((z[k], om[n]));
                     }
                 }
@@ -427,7 +464,14 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         };
         Some((xb, db, hb, xi, kind.to_string()))
     });
-    let section0_vorticity = section_vorticity(dir, SECTION0_X, level, |x| bed(&r, x, level));
+    let analysis = r.scene.analysis.as_ref();
+    let periods = analysis
+        .and_then(|a| a.average.as_ref())
+        .map_or(1, |a| a.periods);
+    let section0_vorticity = section_vorticity(dir, SECTION0_X, level, periods as Real, |x| {
+        bed(&r, x, level)
+    });
+    let coverage_min = analysis.map_or(0.0, |a| a.coverage_min);
     let surface = surface_rows(dir);
     Ok(FlumeReport {
         gauges,
@@ -440,6 +484,7 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         event,
         breakers,
         section0_vorticity,
+        coverage_min,
         surface,
     })
 }
@@ -716,7 +761,8 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
     if !rep.section0_vorticity.is_empty() {
         let _ = writeln!(
             md,
-            "ω = ∂U/∂z − ∂V/∂x of the time-mean flow in the paper's Fig. 7 region: the ten verticals 1–10 cm onshore of Section 0 (x = {SECTION0_X} m), nodes wet in ≥ 95 % of the samples (below the troughs) with mean kernel coverage ≥ 1/2. The paper (Fig. 7): a positive background of 0–3 s⁻¹ with local maxima near 7 s⁻¹ in the upper column, negative values down to about −4 s⁻¹ near the bed.\n\n| band | z of the nodes (m) | min (1/s) | median (1/s) | max (1/s) |\n|---|---|---|---|---|"
+            "ω = ∂U/∂z − ∂V/∂x of the time-mean flow at the paper's Fig. 7 measuring points: the ten verticals 1–10 cm onshore of Section 0 (x = {SECTION0_X} m), from the still-water level down (the paper samples from still water down, so its top 4 cm lie between the troughs and still water and are read while wet); wet-conditional means, a node wet in a sample where its kernel coverage is ≥ {:.2}, counted where it is wet in at least as many samples as the window has waves, and ω taken from the means of those nodes only (one-sided at the top). The paper (Fig. 7): a positive background of 0–3 s⁻¹ with local maxima near 7 s⁻¹ in the upper column, negative values down to about −4 s⁻¹ near the bed.\n\n| band | z of the nodes (m) | min (1/s) | median (1/s) | max (1/s) |\n|---|---|---|---|---|",
+            rep.coverage_min
         );
         for (name, zr, [lo, med, hi]) in &rep.section0_vorticity {
             let _ = writeln!(
@@ -823,4 +869,63 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
     }
     nc.finish()?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mean grid over x 14.6–14.72 m, z −0.14–0.05 m (5 mm), V = 0: U = z below −0.04 m
+    /// (ω = 1 s⁻¹), slope 8 from −0.04 m to still water (ω = 8 s⁻¹, wet in `wet_top` of the
+    /// 1,200 samples), slope 50 above still water wet in 10 samples (fewer than the 30 waves).
+    fn grid(wet_top: Real) -> MeanGrid {
+        let x: Vec<Real> = (0..=24).map(|i| 14.6 + 0.005 * i as Real).collect();
+        let z: Vec<Real> = (0..=38).map(|k| -0.14 + 0.005 * k as Real).collect();
+        let (mut u, mut counts) = (Vec::new(), Vec::new());
+        for &zk in &z {
+            for _ in &x {
+                let (v, c) = if zk > 1e-9 {
+                    (0.28 + 50.0 * zk, 10.0)
+                } else if zk > -0.04 - 1e-9 {
+                    (-0.04 + 8.0 * (zk + 0.04), wet_top)
+                } else {
+                    (zk, 1200.0)
+                };
+                u.push(v);
+                counts.push(c);
+            }
+        }
+        let w = vec![0.0; u.len()];
+        MeanGrid {
+            dx: 0.005,
+            x,
+            z,
+            u,
+            w,
+            counts,
+        }
+    }
+
+    /// The paper samples from still water down: the intermittently wet layer between the
+    /// troughs and still water is in the upper band, the air above it is not, and a node
+    /// wet in fewer samples than there are waves is left out.
+    #[test]
+    fn fig7_bands_reach_still_water_and_no_higher() {
+        let bed = |_: Real| Some(-0.14);
+        let near = |a: Real, b: Real| (a - b).abs() < 1e-9;
+        let b = fig7_bands(&grid(600.0), 14.6, 0.0, 30.0, bed);
+        assert_eq!(b.len(), 2);
+        // Still water is the top node, its ω one-sided from below (the node above has
+        // too few samples): 8, not a difference across the air's slope of 50.
+        let (_, zr, [lo, _, hi]) = &b[0];
+        assert!(near(zr[0], -0.07) && near(zr[1], 0.0), "{zr:?}");
+        assert!(near(*lo, 1.0) && near(*hi, 8.0), "{lo} {hi}");
+        let (_, zr, [lo, med, hi]) = &b[1];
+        assert!(near(zr[0], -0.13) && near(zr[1], -0.10), "{zr:?}");
+        assert!(near(*lo, 1.0) && near(*med, 1.0) && near(*hi, 1.0));
+        // Wet in 20 samples over 30 waves: the layer is left out, down to −0.045 m.
+        let b = fig7_bands(&grid(20.0), 14.6, 0.0, 30.0, bed);
+        assert!(near(b[0].2[2], 1.0), "{:?}", b[0].2);
+        assert!(near(b[0].1[1], -0.045), "{:?}", b[0].1);
+    }
 }
