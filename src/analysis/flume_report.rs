@@ -24,8 +24,9 @@ pub struct FlumeReport {
     pub paddle: Option<[Real; 4]>,
     /// (b) relative H loss along the flat bed (linear fit over the flat gauges).
     pub flat_loss: Option<Real>,
-    /// (c) (x, d, H, H_shoaling) on the slope up to breaking.
-    pub shoaling: Vec<[Real; 4]>,
+    /// (c) (x, d, H, H_shoaling, H_incident, K_r) on the slope up to breaking; the last two
+    /// from the two-gauge separation of the first harmonic (NaN where no pair serves).
+    pub shoaling: Vec<[Real; 6]>,
     /// (d) breaker: x_b, depth, H_b, Iribarren number, type.
     pub breaker: Option<(Real, Real, Real, Real, String)>,
     /// (d) the tracked event: overturning and splash-down times and places.
@@ -430,13 +431,57 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
     let breaking = event.map(|e| e.x_break);
     // (c) the slope, from its toe (the last flat gauge) to breaking.
     let reference = flat.last().copied();
-    let shoal: Vec<[Real; 4]> = match reference {
-        Some((x_ref, h_ref)) => gauges
-            .iter()
-            .filter(|(x, s)| *x > x_ref && s.is_some() && breaking.is_none_or(|xb| *x <= xb))
-            .filter_map(|(x, s)| {
+    // The beach reflects part of each wave, and the partial standing wave moves a gauge's
+    // H by up to ±K_r H along x: the incident height scales the gauge's H by the incident
+    // share of its first harmonic, from the two-gauge method with the next gauge shoreward
+    // (or, where that pair is ill-conditioned or past breaking, the previous one).
+    let first_harmonic: Vec<Option<[Real; 2]>> = (0..ns)
+        .map(|s| {
+            let series: Vec<Real> = (0..t.len()).map(|k| eta[k * ns + s]).collect();
+            super::waves::harmonic(&t, &series, t_t, 1, window[0], window[1])
+        })
+        .collect();
+    let incident = |j: usize| -> Option<[Real; 2]> {
+        let a = first_harmonic[j]?;
+        let amp = a[0].hypot(a[1]);
+        // On the slope both waves shoal between the gauges: in the WKB approximation each
+        // keeps its energy flux, so the second gauge's amplitude is divided by the linear
+        // shoaling factor between them, and the phase is ∫k dx (Simpson's rule).
+        let pair = |i1: usize, i2: usize| -> Option<[Real; 2]> {
+            let (x1, x2) = (xs[i1], xs[i2]);
+            let (d1, dm, d2) = (depth(x1)?, depth(0.5 * (x1 + x2))?, depth(x2)?);
+            let k = |d: Real| crate::boundary::wavemaker::wavenumber(t_t, d, g);
+            let k_mean = (k(d1) + 4.0 * k(dm) + k(d2)) / 6.0;
+            let ks = shoaling(t_t, d1, d2, g);
+            let a2 = first_harmonic[i2]?;
+            let [ai, ar] = super::waves::incident_reflected(
+                first_harmonic[i1]?,
+                [a2[0] / ks, a2[1] / ks],
+                k_mean,
+                x2 - x1,
+            )?;
+            // The incident amplitude at gauge j: A_I at the first gauge, shoaled to the second.
+            let at_j = if i2 == j { ai * ks } else { ai };
+            Some([at_j / amp, ar / ai])
+        };
+        let next = (j + 1..ns).find(|&i| xs[i] > xs[j]);
+        let prev = (0..j).rev().find(|&i| xs[i] < xs[j]);
+        next.filter(|&i| breaking.is_none_or(|xb| xs[i] <= xb))
+            .and_then(|i| pair(j, i))
+            .or_else(|| prev.and_then(|i| pair(i, j)))
+    };
+    let shoal: Vec<[Real; 6]> = match reference {
+        Some((x_ref, h_ref)) => (0..ns)
+            .filter(|&j| {
+                let (x, s) = &gauges[j];
+                *x > x_ref && s.is_some() && breaking.is_none_or(|xb| *x <= xb)
+            })
+            .filter_map(|j| {
+                let (x, s) = &gauges[j];
                 let d = depth(*x)?;
-                (d > 0.0).then(|| [*x, d, s.unwrap().height, h_ref * shoaling(t_t, d_t, d, g)])
+                let h = s.unwrap().height;
+                let [share, kr] = incident(j).unwrap_or([Real::NAN; 2]);
+                (d > 0.0).then(|| [*x, d, h, h_ref * shoaling(t_t, d_t, d, g), h * share, kr])
             })
             .collect(),
         None => Vec::new(),
@@ -664,13 +709,19 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
         md,
         "## (c) H(x) on the slope against linear shoaling, until breaking\n"
     );
+    md.push_str("The incident H is the gauge's H times the incident share of its first harmonic, separated from the beach's reflection with the next gauge (Goda & Suzuki 1976, two gauges; K_r the reflected over the incident amplitude).\n\n");
     md.push_str(
-        "| x (m) | d (m) | H (m) | H linear shoaling (m) | difference |\n|---|---|---|---|---|\n",
+        "| x (m) | d (m) | H (m) | H linear shoaling (m) | difference | incident H (m) | K_r | difference, incident |\n|---|---|---|---|---|---|---|---|\n",
     );
-    for [x, d, h, hs] in &rep.shoaling {
+    for [x, d, h, hs, hi, kr] in &rep.shoaling {
+        let (hi_s, kr_s, di_s) = if hi.is_finite() {
+            (format!("{hi:.4}"), format!("{kr:.3}"), pct(hi / hs - 1.0))
+        } else {
+            ("—".into(), "—".into(), "—".into())
+        };
         let _ = writeln!(
             md,
-            "| {x:.2} | {d:.3} | {h:.4} | {hs:.4} | {} |",
+            "| {x:.2} | {d:.3} | {h:.4} | {hs:.4} | {} | {hi_s} | {kr_s} | {di_s} |",
             pct(h / hs - 1.0)
         );
     }
@@ -689,7 +740,7 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
             md.push_str("no breaking event detected in the analysis window");
             // How far the waves got from breaking: the largest H/d on the slope against the
             // depth-limited breaker index of solitary-wave theory, H/d ≈ 0.78 (McCowan 1894).
-            if let Some([x, d, h, _]) = rep
+            if let Some([x, d, h, ..]) = rep
                 .shoaling
                 .iter()
                 .copied()

@@ -107,9 +107,85 @@ pub fn harmonic_amplitude(
     2.0 / cnt as Real * c.hypot(s)
 }
 
+/// Complex amplitude A of the `n`-th harmonic in η(t) = Re[A e^(inωt)] + …, over
+/// `t0 ≤ t < t1` (the projection of [`harmonic_amplitude`], with its phase); `None` when the
+/// window holds no finite sample.
+pub fn harmonic(
+    t: &[Real],
+    eta: &[Real],
+    period: Real,
+    n: u32,
+    t0: Real,
+    t1: Real,
+) -> Option<[Real; 2]> {
+    let w = 2.0 * std::f64::consts::PI * n as Real / period;
+    let (mut c, mut s, mut cnt) = (0.0, 0.0, 0usize);
+    for (&ti, &e) in t.iter().zip(eta) {
+        if ti >= t0 && ti < t1 && e.is_finite() {
+            c += e * (w * ti).cos();
+            s += e * (w * ti).sin();
+            cnt += 1;
+        }
+    }
+    // η = A_r cos ωt − A_i sin ωt projects to (A_r, −A_i).
+    (cnt > 0).then(|| [2.0 * c / cnt as Real, -2.0 * s / cnt as Real])
+}
+
+/// Incident and reflected wave at two gauges `dx` apart (the second shoreward, +x) from the
+/// complex first-harmonic amplitudes `a1`, `a2` there and the wavenumber `k` between them:
+/// the two-gauge method of Goda & Suzuki (1976, Proc. 15th Coastal Eng. Conf., 828–845).
+/// With A_I e^(−ikx) travelling to +x and A_R e^(ikx) to −x, phases taken at the first gauge:
+/// a1 = A_I + A_R, a2 = A_I e^(−ikΔ) + A_R e^(ikΔ), so
+/// A_I = (a1 e^(ikΔ) − a2)/(2i sin kΔ) and A_R = (a2 − a1 e^(−ikΔ))/(2i sin kΔ).
+/// Returns (|A_I|, |A_R|); `None` where kΔ is within 0.1π of 0 or π, where the method is
+/// ill-conditioned (Goda & Suzuki's own limits).
+pub fn incident_reflected(a1: [Real; 2], a2: [Real; 2], k: Real, dx: Real) -> Option<[Real; 2]> {
+    let kd = k * dx;
+    let frac = (kd / std::f64::consts::PI).fract();
+    if !(0.1..=0.9).contains(&frac) {
+        return None;
+    }
+    let (c, s) = (kd.cos(), kd.sin());
+    let mul = |a: [Real; 2], b: [Real; 2]| [a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]];
+    let (ep, em) = ([c, s], [c, -s]);
+    let (p, q) = (mul(a1, ep), mul(a1, em));
+    let num_i = [p[0] - a2[0], p[1] - a2[1]];
+    let num_r = [a2[0] - q[0], a2[1] - q[1]];
+    let den = 2.0 * s;
+    Some([
+        num_i[0].hypot(num_i[1]) / den.abs(),
+        num_r[0].hypot(num_r[1]) / den.abs(),
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An incident wave plus a reflected one of 15 % (any phase) at two gauges: the method
+    /// returns both amplitudes to the precision of the sampled projection (whole periods at
+    /// T/100: exact to round-off), and refuses a spacing of half a wavelength.
+    #[test]
+    fn two_gauges_separate_incident_and_reflected_waves() {
+        let (a, kr, per, k, dx) = (0.05, 0.15, 2.0, 1.3, 0.5);
+        let w = 2.0 * std::f64::consts::PI / per;
+        let t: Vec<Real> = (0..2000).map(|i| i as Real * 0.02).collect();
+        for phase in [0.0, 1.0, 2.5] {
+            let at = |x: Real| -> Vec<Real> {
+                t.iter()
+                    .map(|&t| a * (w * t - k * x).cos() + kr * a * (w * t + k * x + phase).cos())
+                    .collect()
+            };
+            let (e1, e2) = (at(3.0), at(3.0 + dx));
+            let a1 = harmonic(&t, &e1, per, 1, 0.0, 40.0).unwrap();
+            let a2 = harmonic(&t, &e2, per, 1, 0.0, 40.0).unwrap();
+            let [ai, ar] = incident_reflected(a1, a2, k, dx).unwrap();
+            assert!((ai - a).abs() < 1e-9 * a, "{ai}");
+            assert!((ar - kr * a).abs() < 1e-9 * a, "{ar}");
+        }
+        let half = std::f64::consts::PI / k;
+        assert!(incident_reflected([1.0, 0.0], [1.0, 0.0], k, half).is_none());
+    }
 
     #[test]
     fn sine_record_gives_its_height_and_period() {

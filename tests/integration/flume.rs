@@ -45,11 +45,23 @@ fn test_flume_report_on_synthetic_linear_waves() {
         let flat = 0.1 * (1.0 - 0.02 * (x.min(8.0) - 1.0) / 7.0);
         flat * shoaling(2.0, 0.8, depth(x), 9.81)
     };
+    // The phase ∫k dx of the local wavenumber (WKB), so that a gauge pair sees no reflection.
+    let phase = |x: f64| {
+        let n = 2000;
+        let dx = x / n as f64;
+        (0..n)
+            .map(|i| {
+                let d = depth((i as f64 + 0.5) * dx);
+                sphflume::boundary::wavemaker::wavenumber(2.0, d, 9.81) * dx
+            })
+            .sum::<f64>()
+    };
     let t: Vec<f64> = (0..16000).map(|i| i as f64 * 0.005).collect();
     let mut eta = Vec::with_capacity(t.len() * xs.len());
+    let phases: Vec<f64> = xs.iter().map(|&x| phase(x)).collect();
     for &tt in &t {
-        for &x in &xs {
-            eta.push(0.5 * height(x) * (2.0 * std::f64::consts::PI * (tt / 2.0 - x / 4.85)).sin());
+        for (&x, &ph) in xs.iter().zip(&phases) {
+            eta.push(0.5 * height(x) * (std::f64::consts::PI * tt - ph).sin());
         }
     }
     let mut nc = netcdf::create(an.join("wave_gauges.nc")).unwrap();
@@ -86,8 +98,14 @@ fn test_flume_report_on_synthetic_linear_waves() {
     );
     // (c) the slope follows shoaling (sampling at T/400: heights within 0.1 %).
     assert!(rep.shoaling.len() >= 4);
-    for [x, _, h, hs] in &rep.shoaling {
+    for [x, _, h, hs, hi, kr] in &rep.shoaling {
         assert!((h / hs - 1.0).abs() < 2e-3, "x = {x}: {h} vs {hs}");
+        // No reflection in the record: the split, which shoals the waves between the
+        // gauges and takes the phase as ∫k dx, must give the whole wave as incident. Left:
+        // Simpson's rule for ∫k dx over 0.5–2 m and the projection of a record sampled at
+        // T/400 over whole periods, far below the 0.1 % asserted.
+        assert!((hi / h - 1.0).abs() < 1e-3, "x = {x}: incident {hi} vs {h}");
+        assert!(*kr < 1e-3, "x = {x}: K_r {kr}");
     }
     // (d) break point 14.55 m: depth 0.145 m, H_b at the 14.5 m gauge, ξ = 0.1/√(H_b/L0).
     let (xb, db, hb, xi, kind) = rep.breaker.clone().unwrap();
