@@ -1564,11 +1564,18 @@ fn write_mean_nc(
         ));
     }
     for (name, v, units, standard_name, long_name) in vars {
+        // CF cell methods: rms about the mean is a standard deviation over time, the wet
+        // count a sum of the wet indicator (whose mean is the wet fraction).
+        let cell_methods = match name {
+            "u_rms" | "w_rms" => "time: standard_deviation",
+            "counts" => "time: sum",
+            _ => "time: mean",
+        };
         let md = VarMeta {
             units,
             standard_name,
             long_name,
-            cell_methods: Some("time: mean"),
+            cell_methods: Some(cell_methods),
         };
         nc.var(name, &["z", "x"], md, Some(&[g.nz, g.nx]))?;
         nc.put(name, v, &[0, 0], &[g.nz, g.nx])?;

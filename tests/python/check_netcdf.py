@@ -58,6 +58,8 @@ with xr.open_dataset(adir / "grid_tank.nc") as ds:
 with xr.open_dataset(adir / "mean_tank.nc") as ds:
     check_grid(ds, "mean_tank.nc", False)
     check("mean_tank.nc: cell_methods", ds["u"].attrs.get("cell_methods") == "time: mean")
+    check("mean_tank.nc: rms is a standard deviation over time", ds["u_rms"].attrs.get("cell_methods") == "time: standard_deviation")
+    check("mean_tank.nc: counts are a sum over time", ds["counts"].attrs.get("cell_methods") == "time: sum")
     wf = ds["wet_fraction"].values
     check("mean_tank.nc: wet fraction in [0, 1]", bool(np.nanmin(wf) >= 0 and np.nanmax(wf) <= 1))
 with xr.open_dataset(adir / "phase_tank.nc") as ds:
