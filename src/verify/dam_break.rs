@@ -452,6 +452,15 @@ pub fn pressure(n: Real, ctx: &Ctx, extra: &[String]) -> (CaseRun, WallProbes) {
     let (tp, pk) = window_max(&p[p1], 0.0, 3.5);
     out.push("DB-4 P1 (y = 0.2H) first peak (τ < 3.5)", pk, "p/ρgH");
     out.push("P1 (y = 0.2H) first peak τ", tp, "τ");
+    // The first peak may be the arrival spike; Buchner's own peak is 0.687 at τ = 2.77, so
+    // the largest value in τ 2.6–3.0 is reported beside it.
+    let (tb, pb) = window_max(&p[p1], 2.6, 3.0);
+    out.push(
+        "P1 (y = 0.2H) peak in τ 2.6–3.0 (Buchner: 0.687 at 2.77)",
+        pb,
+        "p/ρgH",
+    );
+    out.push("P1 (y = 0.2H) peak in τ 2.6–3.0, at τ", tb, "τ");
     out.push(
         "DB-4 P1 (y = 0.2H) plateau mean τ 3.5–5.5",
         plateau[p1],

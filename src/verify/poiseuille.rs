@@ -34,8 +34,12 @@ pub fn series(z: Real, t: Real, f: Real, nu: Real, l: Real) -> Real {
 struct Tracker {
     force: Real,
     nu: Real,
+    /// Particle spacing Σ (m).
+    spacing: Real,
     /// (t, rms error / u_max).
     errors: Vec<(Real, Real)>,
+    /// The same with the walls at the first ghost layer, Σ/2 outside the mirror lines.
+    errors_ghost: Vec<Real>,
     /// Largest (ρmax − ρmin)/ρ0 over the steps.
     spread: Real,
     profiles: Vec<(Real, Vec<(Real, Real)>)>,
@@ -48,14 +52,19 @@ impl FrameSink for Tracker {
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         let f = &sim.fluid;
         let umax = self.force / (8.0 * self.nu);
-        let mut sq = 0.0;
+        let (mut sq, mut sq_g) = (0.0, 0.0);
+        let half = 0.5 * self.spacing;
         for i in 0..f.len() {
-            let e = f.vel[i][0] - series(f.pos[i][1], sim.t, self.force, self.nu, 1.0);
+            let (z, u) = (f.pos[i][1], f.vel[i][0]);
+            let e = u - series(z, sim.t, self.force, self.nu, 1.0);
+            let eg = u - series(z + half, sim.t, self.force, self.nu, 1.0 + self.spacing);
             sq += e * e;
+            sq_g += eg * eg;
         }
         if sim.t > 0.0 {
-            self.errors
-                .push((sim.t, (sq / f.len() as Real).sqrt() / umax));
+            let n = f.len() as Real;
+            self.errors.push((sim.t, (sq / n).sqrt() / umax));
+            self.errors_ghost.push((sq_g / n).sqrt() / umax);
         }
         if [1.0, 2.0, 5.0]
             .iter()
@@ -81,10 +90,21 @@ impl FrameSink for Tracker {
 }
 
 fn run(n: Real, ctx: &Ctx) -> CaseRun {
-    let (force, nu) = (0.8, 0.1);
+    // F and ν of the scene as run (the user may `--set` either), for the theory.
+    let sets: Vec<String> = ctx
+        .sets
+        .iter()
+        .cloned()
+        .chain([format!("fluid.spacing={}", 1.0 / n)])
+        .collect();
+    let scene = crate::scene::from_str("verification/poiseuille/scene.toml", SCENE, &sets)
+        .expect("embedded scenes are valid and overrides were checked by the caller")
+        .scene;
+    let (force, nu) = (scene.fluid.gravity[0], scene.fluid.kinematic_viscosity);
     let mut tr = Tracker {
         force,
         nu,
+        spacing: 1.0 / n,
         spread: super::EMPTY,
         ..Default::default()
     };
@@ -103,6 +123,14 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     out.push(
         "PF-1 rms velocity error / u_max (worst frame)",
         worst,
+        "relative",
+    );
+    out.push(
+        "walls at the first ghost layer (L + Σ): rms velocity error / u_max (worst frame)",
+        tr.errors_ghost
+            .iter()
+            .copied()
+            .fold(super::EMPTY, super::worst),
         "relative",
     );
     if let Some(last) = tr.errors.last() {
