@@ -380,10 +380,15 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         .and_then(|a| a.average.as_ref())
         .map(|a| [a.start, a.start + a.periods as Real * a.period])
         .unwrap_or([0.5 * r.scene.time.end, r.scene.time.end]);
+    let series: Vec<Vec<Real>> = (0..ns)
+        .map(|s| (0..t.len()).map(|k| eta[k * ns + s]).collect())
+        .collect();
     let gauges: Vec<(Real, Option<WaveStats>)> = (0..ns)
         .map(|s| {
-            let series: Vec<Real> = (0..t.len()).map(|k| eta[k * ns + s]).collect();
-            (xs[s], zero_up_crossing(&t, &series, window[0], window[1]))
+            (
+                xs[s],
+                zero_up_crossing(&t, &series[s], window[0], window[1]),
+            )
         })
         .collect();
     let depth = |x: Real| bed(&r, x, level).map(|z| level - z);
@@ -435,11 +440,9 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
     // H by up to ±K_r H along x: the incident height scales the gauge's H by the incident
     // share of its first harmonic, from the two-gauge method with the next gauge shoreward
     // (or, where that pair is ill-conditioned or past breaking, the previous one).
-    let first_harmonic: Vec<Option<[Real; 2]>> = (0..ns)
-        .map(|s| {
-            let series: Vec<Real> = (0..t.len()).map(|k| eta[k * ns + s]).collect();
-            super::waves::harmonic(&t, &series, t_t, 1, window[0], window[1])
-        })
+    let first_harmonic: Vec<Option<[Real; 2]>> = series
+        .iter()
+        .map(|e| super::waves::harmonic(&t, e, t_t, 1, window[0], window[1]))
         .collect();
     let incident = |j: usize| -> Option<[Real; 2]> {
         let a = first_harmonic[j]?;

@@ -92,23 +92,11 @@ pub fn harmonic_amplitude(
     t0: Real,
     t1: Real,
 ) -> Real {
-    let w = 2.0 * std::f64::consts::PI * n as Real / period;
-    let (mut c, mut s, mut cnt) = (0.0, 0.0, 0usize);
-    for (&ti, &e) in t.iter().zip(eta) {
-        if ti >= t0 && ti < t1 && e.is_finite() {
-            c += e * (w * ti).cos();
-            s += e * (w * ti).sin();
-            cnt += 1;
-        }
-    }
-    if cnt == 0 {
-        return Real::NAN;
-    }
-    2.0 / cnt as Real * c.hypot(s)
+    harmonic(t, eta, period, n, t0, t1).map_or(Real::NAN, |a| a[0].hypot(a[1]))
 }
 
 /// Complex amplitude A of the `n`-th harmonic in η(t) = Re[A e^(inωt)] + …, over
-/// `t0 ≤ t < t1` (the projection of [`harmonic_amplitude`], with its phase); `None` when the
+/// `t0 ≤ t < t1` (the projection behind [`harmonic_amplitude`], with its phase); `None` when the
 /// window holds no finite sample.
 pub fn harmonic(
     t: &[Real],
