@@ -386,6 +386,9 @@ pub struct Suite {
     /// The `--set` overrides every case's scenes ran with (the report records them: a
     /// suite run with overrides does not verify the scenes as shipped).
     pub sets: Vec<String>,
+    /// Checks and trends this tier cannot evaluate, per case: (case, what and why). The
+    /// report lists them, so that a tier's pass says what it did not look at.
+    pub not_evaluated: Vec<(String, String)>,
 }
 
 impl Suite {
@@ -488,6 +491,32 @@ pub fn run_suite(
                 suite.figures.push((def.name.into(), f));
             }
             runs.push(run);
+        }
+        let full_finest = spec.tiers.full.iter().copied().fold(Real::MIN, Real::max);
+        let tier_finest = res.iter().copied().fold(Real::MIN, Real::max);
+        if !res.is_empty() && tier_finest < full_finest {
+            for c in spec.check.iter().filter(|c| c.at == At::Finest) {
+                suite.not_evaluated.push((
+                    def.name.into(),
+                    format!(
+                        "{} `{}`: gated at {} = {full_finest}, the full tier's finest",
+                        c.id, c.metric, spec.case.resolution
+                    ),
+                ));
+            }
+        }
+        if runs.len() < 2 {
+            for t in &spec.trend {
+                suite.not_evaluated.push((
+                    def.name.into(),
+                    format!(
+                        "trend {} `{}`: needs two resolutions, this tier runs {}",
+                        t.id,
+                        t.metric,
+                        runs.len()
+                    ),
+                ));
+            }
         }
         if runs.len() >= 2 {
             for t in &spec.trend {

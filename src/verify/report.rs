@@ -21,6 +21,7 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
         tier: Tier,
         pass: bool,
         overrides: &'a [String],
+        not_evaluated: &'a [(String, String)],
         results: &'a [super::CaseResult],
         trends: Vec<Trend<'a>>,
     }
@@ -31,6 +32,7 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
         tier,
         pass,
         overrides: &suite.sets,
+        not_evaluated: &suite.not_evaluated,
         results: &suite.results,
         trends: suite
             .trends
@@ -116,6 +118,13 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
                 .join(", ")
         )
     };
+    if !suite.not_evaluated.is_empty() {
+        md += "Not evaluated in this tier (the full tier gates them):\n";
+        for (case, what) in &suite.not_evaluated {
+            md += &format!("- {case}: {what}\n");
+        }
+        md += "\n";
+    }
     md += "| case | resolution | particles | steps | wall s | runs |\n|---|---|---|---|---|---|\n";
     for r in &suite.results {
         let failed = r.metrics.iter().filter(|m| !m.pass).count();

@@ -186,3 +186,23 @@ fn test_the_report_records_every_set_override() {
     assert_eq!(json["overrides"], serde_json::json!(sets));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn test_the_report_lists_what_a_tier_does_not_evaluate() {
+    // The quick tier runs piston_waves at d/Σ = 10 only: its wavelength check (gated at the
+    // full tier's finest, 20) and its trend cannot be evaluated, and the report says so
+    // rather than passing in silence. Smoke mode: a few steps, the listing does not depend
+    // on the values.
+    let suite = verify::run_suite(Tier::Quick, Some("piston_waves"), &[], true, &mut |_| {});
+    let dir = std::env::temp_dir().join(format!("sphflume-verify-skip-{}", std::process::id()));
+    verify::write_report(&dir, Tier::Quick, &suite).unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("Not evaluated in this tier"), "{md}");
+    assert!(
+        md.contains("WG-1 `WG-1 wavelength error (phase lag L → L + 1 m)`: gated at d/Σ = 20"),
+        "{md}"
+    );
+    // H and T are gated at every resolution: not in the list.
+    assert!(!md.contains("`WG-1 worst T error, 1L–3L`: gated"), "{md}");
+    std::fs::remove_dir_all(&dir).ok();
+}
