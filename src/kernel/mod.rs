@@ -267,6 +267,29 @@ pub fn integral<K: Kernel>(k: &K) -> Real {
 mod tests {
     use super::*;
 
+    /// The branch-free W the analysis interpolates with is the kernel's W inside the
+    /// support, for every kernel (Wendland C2 overrides it, the others inherit it): the same
+    /// values to round-off.
+    #[test]
+    fn test_w_inside_is_w_within_the_support() {
+        let h = 0.3;
+        for kind in [
+            KernelKind::WendlandC2,
+            KernelKind::WendlandC4,
+            KernelKind::CubicSpline,
+        ] {
+            let any = AnyKernel::new(kind, h);
+            crate::with_kernel!(any, k => {
+                for i in 0..=200 {
+                    let r = 2.0 * h * i as Real / 200.0;
+                    let (a, b) = (k.w_inside(r), k.w(r));
+                    assert!((a - b).abs() <= 1e-12 * k.w(0.0), "{kind:?} r = {r}: {a} vs {b}");
+                }
+                assert!(k.w(0.0) > 0.0);
+            });
+        }
+    }
+
     #[test]
     fn test_kernels_integrate_to_one() {
         // K-1 (verification/kernel_convergence/README.md): ∫W = 1 to 1e-10.
