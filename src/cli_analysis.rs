@@ -33,7 +33,7 @@ pub struct InterpolateArgs {
     /// Particle spacing Σ (m): volume where mass/rho are missing, and h = hdx·Σ.
     #[arg(long)]
     pub spacing: Option<f64>,
-    /// h/Σ (default: the snapshot's scene, else 1.5).
+    /// h/Σ (default: the snapshot's scene, else the scene default 1.5); allowed 1.0–4.0.
     #[arg(long)]
     pub hdx: Option<f64>,
     /// shepard or first-order.
@@ -49,7 +49,7 @@ pub struct InterpolateArgs {
     #[arg(long)]
     pub columns: Option<String>,
     /// Nodes with coverage below this are dry (NaN).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = sphflume::analysis::spec::COVERAGE_MIN_DEFAULT)]
     pub coverage_min: f64,
     /// Print a JSON line with read, tree-build, query and write times.
     #[arg(long)]
@@ -110,15 +110,16 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
             )))
         }
     };
-    if !(a.coverage_min > 0.0 && a.coverage_min < 1.0) {
+    if let Err(allowed) = sphflume::analysis::spec::coverage_min_allowed(a.coverage_min) {
         return Err(input_err(anyhow!(
-            "--coverage-min {}: allowed (0, 1)",
+            "--coverage-min {}: allowed {allowed}",
             a.coverage_min
         )));
     }
     if let Some(h) = a.hdx {
-        if !(h.is_finite() && (1.0..=4.0).contains(&h)) {
-            return Err(input_err(anyhow!("--hdx {h}: allowed [1.0, 4.0]")));
+        let [lo, hi] = sphflume::scene::ANALYSIS_HDX_RANGE;
+        if !(h.is_finite() && (lo..=hi).contains(&h)) {
+            return Err(input_err(anyhow!("--hdx {h}: allowed [{lo:?}, {hi:?}]")));
         }
     }
     if let Some(s) = a.spacing {
@@ -150,7 +151,10 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
         .spacing
         .or(defaults.map(|d| d.2))
         .unwrap_or_else(|| driver::spacing_from_volumes(&cloud));
-    let hdx = a.hdx.or(defaults.map(|d| d.1)).unwrap_or(1.5);
+    let hdx = a
+        .hdx
+        .or(defaults.map(|d| d.1))
+        .unwrap_or(sphflume::scene::HDX_DEFAULT);
     let kernel = defaults.map_or(KernelKind::WendlandC2, |d| d.0);
     let set = Settings {
         kernel,

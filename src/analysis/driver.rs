@@ -256,7 +256,9 @@ pub fn analyze_file_with(
         .spacing
         .or(defaults.map(|d| d.2))
         .unwrap_or_else(|| spacing_from_volumes(&first));
-    let (kernel, hdx) = defaults.map_or((KernelKind::WendlandC2, 1.5), |d| (d.0, d.1));
+    let (kernel, hdx) = defaults.map_or((KernelKind::WendlandC2, crate::scene::HDX_DEFAULT), |d| {
+        (d.0, d.1)
+    });
     let provenance = format!(
         "# analysis file {}\n# input {}\n{}",
         path.display(),

@@ -535,12 +535,15 @@ pub fn write_phase_nc(
     }
     for (b, acc) in ph.bins.iter().enumerate() {
         for (name, f, rms, ..) in names {
+            let slot = ph
+                .slot(f)
+                .ok_or_else(|| format!("phase average without field {name}"))?;
             let v = if name == "counts" {
-                acc.counts(0).iter().map(|&c| c as Real).collect()
+                acc.counts(slot).iter().map(|&c| c as Real).collect()
             } else if rms {
-                acc.rms(f)
+                acc.rms(slot)
             } else {
-                acc.mean(f)
+                acc.mean(slot)
             };
             nc.put(name, &v, &[b, 0, 0], &chunk)?;
         }

@@ -20,6 +20,7 @@ use super::surface::{self, BreakingEvent, BreakingTracker, LineExtremes, Surface
 use super::tree::PointTree;
 use crate::kernel::KernelKind;
 use crate::real::{Real, Vec2};
+use std::borrow::Cow;
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
@@ -134,6 +135,18 @@ pub const GRID_FIELDS: [(&str, &str, Option<&str>, &str); 10] = [
 ];
 pub(crate) const NGF: usize = GRID_FIELDS.len();
 
+/// The `GRID_FIELDS` (and coverage, `NGF`) a phase average accumulates: U and V first (their
+/// rms is kept), then p, ω and the coverage that `phase_<grid>.nc` holds; k, ε and ν_T too
+/// when a VTK series of the phase bins shows them.
+pub(crate) fn phase_fields(with_turbulence: bool) -> Vec<usize> {
+    let mut f = vec![0, 1, 2, 3];
+    if with_turbulence {
+        f.extend([7, 8, 9]);
+    }
+    f.push(NGF);
+    f
+}
+
 /// One frame's fields on one grid: `GRID_FIELDS` order, then coverage.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GridFrame {
@@ -220,10 +233,12 @@ struct WaveState {
     frames: usize,
 }
 
+/// A grid's state in a checkpoint; the accumulators borrowed when written (no copy of the
+/// largest part of a run's memory), owned when read.
 #[derive(serde::Serialize, serde::Deserialize)]
-struct GridSaved {
-    mean: Option<Welford>,
-    phase: Option<PhaseAverage>,
+struct GridSaved<'a> {
+    mean: Option<Cow<'a, Welford>>,
+    phase: Option<Cow<'a, PhaseAverage>>,
     nc_frames: usize,
     vti: Vec<(Real, String)>,
 }
@@ -240,8 +255,8 @@ struct SurfaceSaved {
 
 /// What a checkpoint stores of an analysis in progress.
 #[derive(serde::Serialize, serde::Deserialize)]
-struct AnalyzerState {
-    grids: Vec<GridSaved>,
+struct AnalyzerState<'a> {
+    grids: Vec<GridSaved<'a>>,
     points: Vec<usize>,
     surface: Option<SurfaceSaved>,
     waves: Option<usize>,
@@ -315,7 +330,8 @@ impl Analyzer {
                             a.reference_time.unwrap_or(a.start),
                             a.phase_bins as usize,
                             n,
-                            NGF + 1,
+                            phase_fields(spec.vtk_series && ctx.turbulence),
+                            2,
                         )
                     }),
                     grid,
@@ -816,8 +832,8 @@ impl Analyzer {
                 .grids
                 .iter()
                 .map(|g| GridSaved {
-                    mean: g.mean.clone(),
-                    phase: g.phase.clone(),
+                    mean: g.mean.as_ref().map(Cow::Borrowed),
+                    phase: g.phase.as_ref().map(Cow::Borrowed),
                     nc_frames: g.nc_frames,
                     vti: g.vti.clone(),
                 })
@@ -853,8 +869,8 @@ impl Analyzer {
             ));
         }
         for (g, s) in self.grids.iter_mut().zip(st.grids) {
-            g.mean = s.mean;
-            g.phase = s.phase;
+            g.mean = s.mean.map(Cow::into_owned);
+            g.phase = s.phase.map(Cow::into_owned);
             g.nc_frames = s.nc_frames;
             g.vti = s.vti;
         }
@@ -1003,8 +1019,8 @@ impl Analyzer {
                     let dir = out.join(format!("vti_phase_{}", g.name));
                     std::fs::create_dir_all(&dir)
                         .map_err(|e| out_err(format!("{}: {e}", dir.display())))?;
-                    for (b, (acc, t)) in ph.bins.iter().zip(ph.phase_times()).enumerate() {
-                        let mean = MeanFields::from(g, acc);
+                    for (b, t) in ph.phase_times().into_iter().enumerate() {
+                        let mean = MeanFields::from_phase(g, ph, b);
                         let file = format!("bin_{b:04}.vti");
                         crate::output::grid_vtk::write_vti(
                             &dir.join(&file),
@@ -1304,10 +1320,35 @@ impl MeanFields {
     pub fn from(g: &Grid, m: &Welford) -> Self {
         let fields: Vec<Vec<Real>> = (0..m.nf).map(|f| m.mean(f)).collect();
         let rms = (0..m.nf).map(|f| m.rms(f)).collect();
+        Self::with(g, m.wet_fraction(0), m.counts(0), fields, rms)
+    }
+
+    /// From bin `b` of a phase average over `GRID_FIELDS` then coverage: the fields it does
+    /// not accumulate (see [`phase_fields`]) and their rms are NaN.
+    pub fn from_phase(g: &Grid, ph: &PhaseAverage, b: usize) -> Self {
+        let acc = &ph.bins[b];
+        let nan = || vec![Real::NAN; g.len()];
+        let pick = |f: usize, rms: bool| match ph.slot(f) {
+            Some(s) if !rms => acc.mean(s),
+            Some(s) if s < acc.m2_fields => acc.rms(s),
+            _ => nan(),
+        };
+        let fields = (0..=NGF).map(|f| pick(f, false)).collect();
+        let rms = (0..=NGF).map(|f| pick(f, true)).collect();
+        Self::with(g, acc.wet_fraction(0), acc.counts(0), fields, rms)
+    }
+
+    fn with(
+        g: &Grid,
+        wet_fraction: Vec<Real>,
+        counts: Vec<u32>,
+        fields: Vec<Vec<Real>>,
+        rms: Vec<Vec<Real>>,
+    ) -> Self {
         let omega_of_mean = derived::vorticity(g, &fields[0], &fields[1]);
         Self {
-            wet_fraction: m.wet_fraction(0),
-            counts: m.counts(0).iter().map(|&c| c as Real).collect(),
+            wet_fraction,
+            counts: counts.iter().map(|&c| c as Real).collect(),
             fields,
             rms,
             omega_of_mean,

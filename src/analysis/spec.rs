@@ -9,8 +9,21 @@ use crate::scene::Problem;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
+/// The default coverage below which a node is dry.
+pub const COVERAGE_MIN_DEFAULT: Real = 0.1;
+
+/// Whether `v` is an allowed coverage threshold: the open interval (0, 1), since the coverage
+/// Σ V W is 1 inside the fluid and about ½ at its surface. The allowed range for messages.
+pub fn coverage_min_allowed(v: Real) -> Result<(), &'static str> {
+    if v > 0.0 && v < 1.0 {
+        Ok(())
+    } else {
+        Err("(0, 1)")
+    }
+}
+
 fn d_coverage_min() -> Real {
-    0.1
+    COVERAGE_MIN_DEFAULT
 }
 fn d_level() -> Real {
     0.5
@@ -266,15 +279,20 @@ impl AnalysisSpec {
             }
         }
         if let Some(h) = self.hdx {
-            if !(h.is_finite() && (1.0..=4.0).contains(&h)) {
-                push(format!("{prefix}.hdx"), h.to_string(), "[1.0, 4.0]");
+            let [lo, hi] = crate::scene::ANALYSIS_HDX_RANGE;
+            if !(h.is_finite() && (lo..=hi).contains(&h)) {
+                push(
+                    format!("{prefix}.hdx"),
+                    h.to_string(),
+                    &format!("[{lo:?}, {hi:?}]"),
+                );
             }
         }
-        if !(self.coverage_min > 0.0 && self.coverage_min < 1.0) {
+        if let Err(allowed) = coverage_min_allowed(self.coverage_min) {
             push(
                 format!("{prefix}.coverage_min"),
                 self.coverage_min.to_string(),
-                "(0, 1)",
+                allowed,
             );
         }
         if let Some(a) = &self.average {

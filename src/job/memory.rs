@@ -2,19 +2,23 @@
 //! refusal of a scene that cannot fit the machine.
 //!
 //! Bytes per item, from the arrays the solver and the analysis hold (`Real` = f64):
-//! - a fluid particle: 240 (particles 60, the pair loops' combined arrays 80, fluid-only
+//! - a fluid particle: 248 (particles 60, the pair loops' combined arrays 88, fluid-only
 //!   rates and corrections 72, the cell list 24, list offsets 4), +120 with k-ε, +32 with
 //!   the filtered strain, +24 with shifting, +8 with a friction wall;
 //! - a neighbour pair: 20 (index, W, ∇W/r), π(2h/Σ)² − 1 pairs per particle at full
 //!   support (fluid–fluid pairs are stored both ways);
-//! - a ghost: 184 (+24 with k-ε), three rows (2h/Σ) along every wall;
-//! - a grid node: a Welford accumulator (count, mean, M2) of the grid's 11 fields is 220
-//!   bytes; one for the time mean and one per phase bin, and on the surface grid a ring of
-//!   recent frames (88 per node each) for the splash-down figures;
+//! - a ghost: 192 (+24 with k-ε), three rows (2h/Σ) along every wall;
+//! - a grid node: the time mean's Welford accumulator (count, mean, M2) of the grid's 11
+//!   fields is 220 bytes; a phase bin's holds 5 fields (8 with a VTK series of k-ε bins) in
+//!   f32 with the rms of two, 48 bytes (72); on the surface grid a ring of recent frames
+//!   (88 per node each) for the splash-down figures;
 //! - the analysis' per-frame work (interpolation, the grids' frames, the k-d tree):
 //!   about 220 bytes per particle and 250 per node of the largest grid;
-//! - a checkpoint: the accumulators are cloned, serialised and written, so while one is
-//!   written the analysis' memory is needed about 2.7 times over.
+//! - a checkpoint: the accumulators are serialised from where they are (never-wet slots
+//!   left out) and written in pieces, so while one is written the analysis' memory is
+//!   needed at most twice over (once when every node is wet); the file holds a count as a
+//!   varint (1–2 bytes), an f64 value 8 and an f32 4.
+use crate::analysis::average::Welford;
 use crate::real::Real;
 use crate::scene::Resolved;
 use std::path::Path;
@@ -45,7 +49,7 @@ impl MemoryEstimate {
         let n = r.derived.n_fluid as Real;
         let sp = s.fluid.spacing;
         let ke = s.physics.turbulence.is_some();
-        let mut per_particle = 240.0;
+        let mut per_particle = 248.0;
         if let Some(t) = &s.physics.turbulence {
             per_particle += 120.0;
             if t.strain == crate::scene::StrainScale::Filtered {
@@ -67,9 +71,9 @@ impl MemoryEstimate {
             .map(|w| w.points.windows(2).map(|p| dist(p[0], p[1])).sum::<Real>())
             .sum();
         let ghosts = support * wall_length / sp;
-        let solver = n * per_particle + pair_bytes + ghosts * (184.0 + if ke { 24.0 } else { 0.0 });
+        let solver = n * per_particle + pair_bytes + ghosts * (192.0 + if ke { 24.0 } else { 0.0 });
 
-        let (mut analysis, mut frame) = (0.0, 0.0);
+        let (mut analysis, mut analysis_file, mut frame) = (0.0, 0.0, 0.0);
         if let Some(a) = &s.analysis {
             let grids = a.grids(sp);
             let surface_grid = a
@@ -85,15 +89,22 @@ impl MemoryEstimate {
             let interval = a.interval.unwrap_or(s.output.interval);
             for g in &grids {
                 let nodes = g.len() as Real;
-                let mut per_node = 0.0;
+                let (mut per_node, mut file_per_node) = (0.0, 0.0);
                 if let Some(av) = &a.average {
-                    per_node += 220.0 * (1.0 + av.phase_bins as Real);
+                    let phase_fields = if a.vtk_series && ke { 8 } else { 5 };
+                    let bin = Welford::<f32>::bytes_per_node(phase_fields, 2) as Real;
+                    per_node += Welford::<f64>::bytes_per_node(11, 11) as Real;
+                    per_node += bin * av.phase_bins as Real;
+                    file_per_node += 11.0 * (2.0 + 8.0 + 8.0)
+                        + av.phase_bins as Real * (phase_fields as Real * (2.0 + 4.0) + 8.0);
                     if surface_grid.as_deref() == Some(g.name.as_str()) {
                         let ring = 0.3 * av.period / interval + 1.0 + 3.0;
                         per_node += 88.0 * ring;
+                        file_per_node += 88.0 * ring;
                     }
                 }
                 analysis += nodes * per_node;
+                analysis_file += nodes * file_per_node;
                 // Every grid's frame (88 per node) and the working set of the one being
                 // interpolated.
                 frame += 88.0 * nodes;
@@ -103,8 +114,8 @@ impl MemoryEstimate {
         }
         // Output frames (VTK, HDF5) are one at a time, about 250 bytes per particle.
         let frame = frame.max(250.0 * n);
-        let checkpoint_file = 0.9 * analysis + 60.0 * n + if ke { 24.0 * n } else { 0.0 };
-        let checkpoint_extra = 1.7 * analysis + 180.0 * n;
+        let checkpoint_file = analysis_file + 60.0 * n + if ke { 24.0 * n } else { 0.0 };
+        let checkpoint_extra = analysis_file + 180.0 * n;
         let largest = if analysis > solver {
             if s.analysis
                 .as_ref()
@@ -252,7 +263,7 @@ mod tests {
 
     #[test]
     fn a_scene_is_refused_only_above_the_memory_there_is_naming_what_dominates() {
-        // The quick start: about 0.5 GB running and 1.3 GB while a checkpoint is written,
+        // The quick start: about 150 MB running and 260 MB while a checkpoint is written,
         // nearly all of it the two grids' 40-bin phase accumulators.
         let r = crate::scene::load(None, &[]).unwrap();
         let e = MemoryEstimate::of(&r);

@@ -106,12 +106,16 @@ impl NeighbourList {
     /// that left the support get zeros and add nothing to any sum.
     pub fn refresh<K: Kernel>(&mut self, kernel: &K, pos: &[Vec2]) {
         self.chunks.par_iter_mut().for_each(|ch| {
+            // r² by gather, then the kernel over contiguous r² (vectorised), as in a build.
             for a in 0..ch.len() {
                 let pi = pos[ch.start + a];
                 for k in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
                     let d = sub(pi, pos[ch.j[k] as usize]);
-                    (ch.w[k], ch.dwr[k]) = kernel.w_and_dwdr_over_r(dot(d, d).sqrt());
+                    ch.w[k] = dot(d, d);
                 }
+            }
+            for (w, dwr) in ch.w.iter_mut().zip(ch.dwr.iter_mut()) {
+                (*w, *dwr) = kernel.w_and_dwdr_over_r(w.sqrt());
             }
         });
     }

@@ -35,6 +35,25 @@ fn err(path: &Path, what: &str, e: impl std::fmt::Display) -> String {
     format!("{}: {what}: {e}", path.display())
 }
 
+/// Chunk cache per variable of the files opened after the first call (bytes).
+const CHUNK_CACHE: usize = 1 << 20;
+
+/// Sets libnetcdf's default chunk cache to [`CHUNK_CACHE`] per variable, once per process.
+/// The library's default (16–64 MB a variable, by build) keeps every written chunk of a
+/// series open for appending: on the reference scene, two grid series of ten variables grew
+/// the run by about 2.3 MB a frame, 370 MB over 80 s. A series is written frame by frame
+/// and never read back while open, so a cache of one chunk loses nothing.
+fn small_chunk_cache() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _guard = netcdf_sys::libnetcdf_lock.lock();
+        // SAFETY: a plain setter of the library's defaults, under the crate's library lock.
+        unsafe {
+            netcdf_sys::nc_set_chunk_cache(CHUNK_CACHE, 37, 0.75);
+        }
+    });
+}
+
 impl NcFile {
     /// Create with the CF global attributes and the run's scalar coordinates.
     pub fn create_for(path: &Path, title: &str, meta: &FileMeta) -> Result<Self, String> {
@@ -60,6 +79,7 @@ impl NcFile {
 
     /// Create with the CF global attributes; `scene` is the resolved scene (or analysis) TOML.
     pub fn create(path: &Path, title: &str, scene: &str) -> Result<Self, String> {
+        small_chunk_cache();
         let tmp = crate::snapshot::part_path(path);
         let mut file = netcdf::create(&tmp).map_err(|e| err(&tmp, "create", e))?;
         let history = format!(
@@ -99,6 +119,7 @@ impl NcFile {
     /// the file (a resumed run may have a new end), so that the file describes the run that
     /// completes it.
     pub fn reopen(path: &Path, scene: &str) -> Result<Self, String> {
+        small_chunk_cache();
         let tmp = crate::snapshot::part_path(path);
         if path.exists() {
             std::fs::rename(path, &tmp).map_err(|e| err(path, "rename for resuming", e))?;

@@ -3,6 +3,7 @@
 
 pub mod geometry;
 pub mod initial;
+pub mod resolve;
 pub mod schema;
 pub mod validate;
 
@@ -133,10 +134,11 @@ pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, Sce
         toml::from_str(&merged)
             .map_err(|e| parse_err(format!("after --set overrides: {}", describe(&merged, &e))))?
     };
-    let derived = validate::validate(&scene).map_err(|problems| SceneError::Invalid {
+    let facts = validate::validate(&scene).map_err(|problems| SceneError::Invalid {
         path: name.to_string(),
         problems,
     })?;
+    let derived = resolve::derive(&scene, facts);
     let resolved = Resolved {
         source: name.to_string(),
         scene,

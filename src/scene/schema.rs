@@ -236,6 +236,16 @@ pub struct Domain {
     pub periodic: [bool; 2],
 }
 
+/// The default h/Σ of a scene and of an analysis without one: De Padova et al. (2018) run 1.5.
+pub const HDX_DEFAULT: Real = 1.5;
+/// The h/Σ a scene may set. De Padova et al. (2018, §4) prefer h/Σ ≥ 1.2, after which a
+/// lattice's kernel sums are accurate; at 3 a particle has π(2h/Σ)² ≈ 113 neighbours, four
+/// times the paper's 28.
+pub const HDX_RANGE: [Real; 2] = [1.2, 3.0];
+/// The h/Σ an analysis may interpolate with: wider than a scene's, since another code's
+/// particles come with their own (PySPH's examples use 1.0–1.3, smoothed fields up to 4).
+pub const ANALYSIS_HDX_RANGE: [Real; 2] = [1.0, 4.0];
+
 /// `[physics]`
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -243,8 +253,8 @@ pub struct Physics {
     /// Smoothing kernel. Default "wendland-c2" (support 2h).
     #[serde(default)]
     pub kernel: KernelKind,
-    /// h/Σ, smoothing length over particle spacing. Default 1.5 (the paper). Allowed 1.0–3.0;
-    /// below 1.2 is warned against (paper §4, after Ferrari et al.).
+    /// h/Σ, smoothing length over particle spacing. Default [`HDX_DEFAULT`] (the paper's
+    /// 1.5); allowed [`HDX_RANGE`].
     #[serde(default = "default_hdx")]
     pub hdx: Real,
     /// First-order kernel-gradient renormalisation (Sibilla 2015) in continuity and the
@@ -672,7 +682,7 @@ fn default_nu() -> Real {
     1.0e-6
 }
 fn default_hdx() -> Real {
-    1.5
+    HDX_DEFAULT
 }
 fn default_min_eigenvalue() -> Real {
     0.5

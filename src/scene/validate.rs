@@ -1,6 +1,6 @@
 //! Scene validation: every problem is collected, then reported together.
+use super::geometry;
 use super::schema::*;
-use super::{geometry, Derived};
 use crate::boundary::WallSet;
 use crate::real::{norm, Real};
 use std::fmt;
@@ -120,8 +120,19 @@ fn open_sides(s: &Scene, c: &mut Checker) {
     }
 }
 
-/// Check `scene`; on success return its derived quantities.
-pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
+/// What checking a scene finds out on the way, for [`super::resolve::derive`].
+#[derive(Debug, Clone, Copy)]
+pub struct Facts {
+    /// Number of fluid particles the blocks make.
+    pub n_fluid: usize,
+    /// The highest fluid block top (m).
+    pub top: Real,
+    /// Expected Mach number: expected velocity / c.
+    pub expected_mach: Real,
+}
+
+/// Check `scene`: every problem, each naming its field and the allowed range.
+pub fn validate(s: &Scene) -> Result<Facts, Vec<Problem>> {
     let mut c = Checker(Vec::new());
     let f = &s.fluid;
     c.positive("fluid.spacing", f.spacing);
@@ -143,12 +154,16 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
     }
     // De Padova et al. (2018) §4: "a value η/Σ ≥ 1.2 should be preferred" (their ref. 45);
     // below it the kernel sums of a lattice lose accuracy fast.
+    let [lo, hi] = super::HDX_RANGE;
     c.range(
         "physics.hdx",
         s.physics.hdx,
-        1.2,
-        3.0,
-        "1.2 to 3.0 (De Padova et al. 2018 §4: h/Σ ≥ 1.2 should be preferred; the paper uses 1.5)",
+        lo,
+        hi,
+        &format!(
+            "{lo:?} to {hi:?} (De Padova et al. 2018 §4: h/Σ ≥ 1.2 should be preferred; the paper uses {})",
+            super::HDX_DEFAULT
+        ),
     );
     if let Some(r) = &s.physics.renormalisation {
         c.range(
@@ -536,34 +551,9 @@ pub fn validate(s: &Scene) -> Result<Derived, Vec<Problem>> {
     if !c.0.is_empty() {
         return Err(c.0);
     }
-    let h = s.physics.hdx * f.spacing;
-    let nu = match s.physics.viscosity {
-        Some(Viscosity::Laminar) => f.kinematic_viscosity,
-        _ => 0.0,
-    };
-    let reference_level = s
-        .physics
-        .pressure_smoothing
-        .as_ref()
-        .and_then(|p| p.reference_level)
-        .unwrap_or(top);
-    Ok(Derived {
-        h,
-        support_radius: 2.0 * h,
-        particle_mass: f.rho0 * f.spacing * f.spacing,
+    Ok(Facts {
         n_fluid,
-        dt_acoustic: t.cfl * h / f.sound_speed,
-        dt_viscous: if nu > 0.0 {
-            t.viscous_coefficient * h * h / nu
-        } else {
-            Real::INFINITY
-        },
-        dt_force: if g > 0.0 {
-            t.force_coefficient * (h / g).sqrt()
-        } else {
-            Real::INFINITY
-        },
+        top,
         expected_mach: mach,
-        reference_level,
     })
 }

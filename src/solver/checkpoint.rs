@@ -14,10 +14,11 @@ use std::path::Path;
 /// The file starts with `MAGIC`, then a little-endian header: the format version (u32), the
 /// FNV-1a hash of the stored scene (u64), the payload's length (u64) and its CRC-32 (u32);
 /// the payload (postcard) follows. Format 1 had the magic `sphflume-ckpt-1\n` and no header;
-/// format 2 an analysis state without the last nominal sample time.
-const MAGIC: &[u8; 16] = b"sphflume-ckpt-3\n";
+/// format 2 an analysis state without the last nominal sample time; format 3 dense f64
+/// accumulators of every field in every phase bin.
+const MAGIC: &[u8; 16] = b"sphflume-ckpt-4\n";
 /// The checkpoint format this build writes and reads.
-pub const FORMAT: u32 = 3;
+pub const FORMAT: u32 = 4;
 const HEADER: usize = MAGIC.len() + 4 + 8 + 8 + 4;
 
 /// FNV-1a (64 bit) of a scene's TOML: identifies the scene a checkpoint belongs to.
@@ -78,16 +79,42 @@ impl Checkpoint {
     /// Write atomically (temporary name, then a durable rename): a checkpoint on disk is
     /// always whole, and a failed write leaves the previous one as it was.
     pub fn write(&self, path: &Path) -> Result<(), String> {
-        let payload = postcard::to_stdvec(self).map_err(|e| format!("{}: {e}", path.display()))?;
+        let err = |e: postcard::Error| format!("{}: {e}", path.display());
+        let parts = self.payload_parts().map_err(err)?;
+        let mut crc = crc32fast::Hasher::new();
+        let mut len = 0u64;
+        for p in &parts {
+            crc.update(p);
+            len += p.len() as u64;
+        }
         let mut head = Vec::with_capacity(HEADER);
         head.extend_from_slice(MAGIC);
         head.extend_from_slice(&FORMAT.to_le_bytes());
         head.extend_from_slice(&scene_hash(&self.scene).to_le_bytes());
-        head.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        head.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-        // Header and payload written one after the other: no second copy of the payload.
-        crate::output::write_atomic_parts(path, &[&head, &payload])
+        head.extend_from_slice(&len.to_le_bytes());
+        head.extend_from_slice(&crc.finalize().to_le_bytes());
+        let mut all: Vec<&[u8]> = vec![&head];
+        all.extend(parts.iter().map(|p| p.as_ref()));
+        crate::output::write_atomic_parts(path, &all)
             .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// The postcard payload in pieces whose concatenation is `postcard::to_stdvec(self)`:
+    /// the sinks' states (the analysis' accumulators, most of the file) are written from
+    /// where they are instead of being copied into one buffer. Postcard writes a struct as
+    /// its fields in order and a sequence as its varint length, then its elements.
+    fn payload_parts(&self) -> Result<Vec<std::borrow::Cow<'_, [u8]>>, postcard::Error> {
+        use std::borrow::Cow;
+        let head = (&self.version, &self.scene, &self.solver, &self.schedule);
+        let mut parts = vec![Cow::Owned(postcard::to_stdvec(&head)?)];
+        parts.push(Cow::Owned(postcard::to_stdvec(&self.sinks.len())?));
+        for (name, bytes) in &self.sinks {
+            let mut p = postcard::to_stdvec(name)?;
+            p.extend(postcard::to_stdvec(&bytes.len())?);
+            parts.push(Cow::Owned(p));
+            parts.push(Cow::Borrowed(bytes.as_slice()));
+        }
+        Ok(parts)
     }
 
     /// Read and check it: the magic, the format version, the length and checksum of the
@@ -209,5 +236,43 @@ impl Simulation {
             self.rates_valid = true;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pieces `write` puts on disk are byte for byte the payload `read` decodes.
+    #[test]
+    fn payload_parts_concatenate_to_the_postcard_payload() {
+        let fluid = FluidParticles {
+            pos: vec![[0.5, -0.25]; 3],
+            rho: vec![1000.0; 3],
+            ..Default::default()
+        };
+        let ck = Checkpoint {
+            version: "v".into(),
+            scene: "[scene]\nname = \"x\"\n".into(),
+            solver: SolverState {
+                fluid,
+                t: 1.25,
+                step: 7,
+                dt: 1e-3,
+                acc_max: 9.81,
+                penetrations: 2,
+                rates: Some((vec![[1.0, 2.0]], vec![3.0])),
+            },
+            schedule: Schedule {
+                next: vec![0.5, 1.0],
+                last_frame_step: 3,
+                frames: 4,
+                next_checkpoint: 2.0,
+            },
+            // Lengths past one varint byte (128) as well.
+            sinks: vec![("a".into(), vec![7; 3]), ("analysis".into(), vec![1; 300])],
+        };
+        let joined: Vec<u8> = ck.payload_parts().unwrap().concat();
+        assert_eq!(joined, postcard::to_stdvec(&ck).unwrap());
     }
 }

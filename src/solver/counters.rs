@@ -1,13 +1,39 @@
 //! Per-pass wall-clock timing (printed as a table at the end of a run).
 use std::time::{Duration, Instant};
 
-/// Names of the timed passes, in table order.
-pub const PASSES: [&str; 9] = [
+/// The timed passes, in table order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    /// Ghost generation, repositioning and state.
+    Ghosts,
+    /// The cell list.
+    CellList,
+    /// Neighbour search and kernel evaluation on the pairs.
+    NeighbourList,
+    /// Correction matrices, continuity, XSPH, density diffusion.
+    Kinematics,
+    /// Pressure and viscous forces, wall friction.
+    Forces,
+    /// k-ε: velocity gradient, its filter, production and diffusion of k and ε.
+    Turbulence,
+    /// Pressure smoothing.
+    Smoothing,
+    /// Kick, drift, damping, shifting and the k-ε update.
+    Update,
+    /// The stability guard.
+    Guard,
+    /// Frames, the online analysis and checkpoints.
+    Output,
+}
+
+/// Names of the timed passes, in the order of [`Pass`].
+pub const PASSES: [&str; 10] = [
     "ghosts",
     "cell list",
     "neighbour list",
     "correction+continuity",
     "forces",
+    "turbulence",
     "smoothing",
     "update",
     "guard",
@@ -28,13 +54,24 @@ pub struct Counters {
 }
 
 impl Counters {
-    /// Run `f`, adding its duration to pass `idx`.
+    /// Run `f`, adding its duration to `pass`.
     #[inline]
-    pub fn timed<T>(&mut self, idx: usize, f: impl FnOnce() -> T) -> T {
+    pub fn timed<T>(&mut self, pass: Pass, f: impl FnOnce() -> T) -> T {
         let t0 = Instant::now();
         let r = f();
-        self.time[idx] += t0.elapsed();
+        self.add(pass, t0.elapsed());
         r
+    }
+
+    /// Add `d` to `pass`.
+    #[inline]
+    pub fn add(&mut self, pass: Pass, d: Duration) {
+        self.time[pass as usize] += d;
+    }
+
+    /// Seconds spent in `pass`.
+    pub fn seconds(&self, pass: Pass) -> f64 {
+        self.time[pass as usize].as_secs_f64()
     }
 
     /// Total timed seconds.

@@ -6,7 +6,7 @@ mod passes;
 mod run;
 
 pub use checkpoint::{scene_hash, Checkpoint, Schedule, SolverState};
-pub use counters::Counters;
+pub use counters::{Counters, Pass};
 pub use passes::{correction_matrices, velocity_gradient, Workspace};
 pub use run::{run, run_with, CheckpointFn, Control, FrameSink, RunSummary};
 
@@ -214,7 +214,7 @@ impl Simulation {
     fn prepare_stage<K: Kernel>(&mut self, k: &K, st: &WallState, skin: Real) {
         let radius = k.support_radius() + skin;
         let c = &mut self.counters;
-        c.timed(0, || {
+        c.timed(Pass::Ghosts, || {
             self.ghosts.generate(
                 &self.walls,
                 st,
@@ -225,8 +225,8 @@ impl Simulation {
             );
             self.ws.assemble(&self.fluid, &self.ghosts);
         });
-        c.timed(1, || self.cells.build(&self.ws.pos, radius));
-        c.timed(2, || {
+        c.timed(Pass::CellList, || self.cells.build(&self.ws.pos, radius));
+        c.timed(Pass::NeighbourList, || {
             self.nbrs
                 .build_within(k, &self.cells, &self.ws.pos, self.fluid.len(), radius)
         });
@@ -236,7 +236,7 @@ impl Simulation {
     /// walls to `st`, the kernel re-evaluated on the stage-1 pairs.
     fn refresh_stage<K: Kernel>(&mut self, k: &K, st: &WallState) {
         let c = &mut self.counters;
-        c.timed(0, || {
+        c.timed(Pass::Ghosts, || {
             self.ghosts.reposition(
                 &self.walls,
                 st,
@@ -246,7 +246,7 @@ impl Simulation {
             );
             self.ws.assemble(&self.fluid, &self.ghosts);
         });
-        c.timed(2, || self.nbrs.refresh(k, &self.ws.pos));
+        c.timed(Pass::NeighbourList, || self.nbrs.refresh(k, &self.ws.pos));
     }
 
     /// The skin that covers a half drift over `dt`: no pair comes closer by more than
@@ -284,20 +284,21 @@ impl Simulation {
         );
         let cont = self.set.renorm_continuity;
         let (nbrs, ws) = (&self.nbrs, &mut self.ws);
-        self.counters.timed(3, || match (renorm, xsph) {
-            (true, true) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, true>(
-                k, d, nbrs, ws, min_eig, cont, phi,
-            ),
-            (true, false) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, false>(
-                k, d, nbrs, ws, min_eig, cont, phi,
-            ),
-            (false, true) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, true>(
-                k, d, nbrs, ws, min_eig, cont, phi,
-            ),
-            (false, false) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, false>(
-                k, d, nbrs, ws, min_eig, cont, phi,
-            ),
-        });
+        self.counters
+            .timed(Pass::Kinematics, || match (renorm, xsph) {
+                (true, true) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, true>(
+                    k, d, nbrs, ws, min_eig, cont, phi,
+                ),
+                (true, false) => passes::kinematics_pass::<K, D, true, NEW_L, RATES, false>(
+                    k, d, nbrs, ws, min_eig, cont, phi,
+                ),
+                (false, true) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, true>(
+                    k, d, nbrs, ws, min_eig, cont, phi,
+                ),
+                (false, false) => passes::kinematics_pass::<K, D, false, NEW_L, RATES, false>(
+                    k, d, nbrs, ws, min_eig, cont, phi,
+                ),
+            });
     }
 
     fn forces(&mut self, st: &WallState) {
@@ -305,31 +306,42 @@ impl Simulation {
         let renorm = self.set.renorm_min_eig.is_some();
         let visc = self.set.viscosity;
         let turb = self.set.turbulence;
+        let min_eig = self.set.renorm_min_eig.unwrap_or(0.0);
         let w0 = with_kernel!(self.set.kernel, k => k.w(0.0));
-        self.counters.timed(4, || match (turb, visc, renorm) {
-            (Some(m), _, true) => {
-                let e = Eddy::new(m.nu, self.set.h);
-                passes::force_pass::<_, true, true>(nbrs, ws, &e, g);
-                passes::turbulence_pass(nbrs, ws, &m, w0);
-            }
-            (Some(m), _, false) => {
-                let e = Eddy::new(m.nu, self.set.h);
-                passes::force_pass::<_, false, true>(nbrs, ws, &e, g);
-                passes::turbulence_pass(nbrs, ws, &m, w0);
-            }
-            (None, ViscosityModel::None, _) => {
-                passes::force_pass::<_, false, false>(nbrs, ws, &Inviscid, g)
-            }
-            (None, ViscosityModel::Laminar(v), true) => {
-                passes::force_pass::<_, true, false>(nbrs, ws, &v, g)
-            }
-            (None, ViscosityModel::Laminar(v), false) => {
-                passes::force_pass::<_, false, false>(nbrs, ws, &v, g)
-            }
-            (None, ViscosityModel::Artificial(v), _) => {
-                passes::force_pass::<_, false, false>(nbrs, ws, &v, g)
-            }
-        });
+        self.counters
+            .timed(Pass::Forces, || match (turb, visc, renorm) {
+                (Some(m), _, true) => {
+                    let e = Eddy::new(m.nu, self.set.h);
+                    passes::force_turbulence_pass::<_, true>(nbrs, ws, &e, g, min_eig, &m)
+                }
+                (Some(m), _, false) => {
+                    let e = Eddy::new(m.nu, self.set.h);
+                    passes::force_turbulence_pass::<_, false>(nbrs, ws, &e, g, min_eig, &m)
+                }
+                (None, ViscosityModel::None, true) => {
+                    passes::force_pass::<_, false, true>(nbrs, ws, &Inviscid, g, min_eig)
+                }
+                (None, ViscosityModel::None, false) => {
+                    passes::force_pass::<_, false, false>(nbrs, ws, &Inviscid, g, min_eig)
+                }
+                (None, ViscosityModel::Laminar(v), true) => {
+                    passes::force_pass::<_, true, true>(nbrs, ws, &v, g, min_eig)
+                }
+                (None, ViscosityModel::Laminar(v), false) => {
+                    passes::force_pass::<_, false, false>(nbrs, ws, &v, g, min_eig)
+                }
+                (None, ViscosityModel::Artificial(v), true) => {
+                    passes::force_pass::<_, false, true>(nbrs, ws, &v, g, min_eig)
+                }
+                (None, ViscosityModel::Artificial(v), false) => {
+                    passes::force_pass::<_, false, false>(nbrs, ws, &v, g, min_eig)
+                }
+            });
+        if let Some(m) = turb {
+            self.counters.timed(Pass::Turbulence, || {
+                passes::turbulence_production(nbrs, ws, &m, w0)
+            });
+        }
         self.wall_friction(st);
         self.acc_max = self
             .ws
@@ -386,7 +398,7 @@ impl Simulation {
         let wall_move =
             1.1 * half_dt * st.kin.iter().map(|k| norm(k.velocity)).fold(0.0, Real::max);
         let f = &mut self.fluid;
-        let corrected: u64 = self.counters.timed(6, || {
+        let corrected: u64 = self.counters.timed(Pass::Update, || {
             (&mut f.pos[..], &mut f.vel[..], &mut f.rho[..], &mut f.p[..])
                 .into_par_iter()
                 .zip((&ws.vx[..], &ws.drho[..]).into_par_iter())
@@ -460,21 +472,19 @@ impl Simulation {
         if leapfrog && smooth_now {
             self.smooth_pressure(k, &st_half);
         }
-        if self.set.renorm_min_eig.is_some() {
-            self.kinematics::<K, true, false>(k);
-        }
+        // With the renormalisation, the force pass forms the midpoint's correction matrices.
         self.forces(&st_half);
         {
             let acc = &self.ws.acc;
             let vel = &mut self.fluid.vel;
-            self.counters.timed(6, || {
+            self.counters.timed(Pass::Update, || {
                 vel.par_iter_mut()
                     .zip(acc.par_iter())
                     .for_each(|(v, a)| *v = add(*v, scale(*a, dt)));
             });
         }
         self.damp(dt);
-        self.counters.timed(0, || {
+        self.counters.timed(Pass::Ghosts, || {
             self.ghosts.update_state(
                 &self.walls,
                 &st_half,
@@ -496,7 +506,7 @@ impl Simulation {
         self.counters.steps += 1;
         let t0 = std::time::Instant::now();
         let r = self.check();
-        self.counters.time[7] += t0.elapsed();
+        self.counters.add(Pass::Guard, t0.elapsed());
         r
     }
 
@@ -541,7 +551,7 @@ impl Simulation {
             return;
         }
         let (zones, pos) = (&self.set.damping, &self.ws.pos);
-        self.counters.timed(6, || {
+        self.counters.timed(Pass::Update, || {
             self.fluid
                 .vel
                 .par_iter_mut()
@@ -561,7 +571,7 @@ impl Simulation {
         };
         let (ws, walls, pos) = (&self.ws, &self.walls, &self.fluid.pos[..]);
         let law = self.set.wall_friction;
-        self.counters.timed(6, || {
+        self.counters.timed(Pass::Update, || {
             (&mut t.k[..], &mut t.eps[..], &mut t.nut[..])
                 .into_par_iter()
                 .zip((&ws.prod[..], &ws.diff_k[..], &ws.diff_eps[..]).into_par_iter())
@@ -601,8 +611,9 @@ impl Simulation {
         let Some(ps) = self.set.smoothing else { return };
         let (nbrs, ws, eos) = (&self.nbrs, &self.ws, &self.set.eos);
         let fluid = &mut self.fluid;
-        self.counters
-            .timed(5, || passes::smoothing_pass(k, nbrs, ws, &ps, eos, fluid));
+        self.counters.timed(Pass::Smoothing, || {
+            passes::smoothing_pass(k, nbrs, ws, &ps, eos, fluid)
+        });
         self.ghosts.update_state(
             &self.walls,
             st,

@@ -33,6 +33,8 @@ pub struct Workspace {
     pub mass: Vec<Real>,
     /// Volume m/ρ.
     pub vol: Vec<Real>,
+    /// p/ρ², the pressure term's per-particle factor (one division per particle, not per pair).
+    pub p_r2: Vec<Real>,
     /// Renormalisation matrix L_i per fluid particle.
     pub corr: Vec<Mat2>,
     /// Dρ/Dt per fluid particle.
@@ -127,6 +129,9 @@ impl Workspace {
         self.vol.clear();
         self.vol
             .extend(self.mass.iter().zip(&self.rho).map(|(m, r)| m / r));
+        self.p_r2.clear();
+        self.p_r2
+            .extend(self.p.iter().zip(&self.rho).map(|(p, r)| p / (r * r)));
     }
 }
 
@@ -190,11 +195,7 @@ pub fn kinematics_pass<
                     let x_ij = sub(xi, pos[j]);
                     let g = scale(x_ij, ch.dwr[k]);
                     if RENORM && NEW_L {
-                        let v = vol[j];
-                        b[0][0] -= v * x_ij[0] * g[0];
-                        b[0][1] -= v * x_ij[0] * g[1];
-                        b[1][0] -= v * x_ij[1] * g[0];
-                        b[1][1] -= v * x_ij[1] * g[1];
+                        b_term(&mut b, vol[j], x_ij, g);
                     }
                     if RATES {
                         let v_ij = sub(vi, vel[j]);
@@ -214,14 +215,9 @@ pub fn kinematics_pass<
                     }
                 }
                 if RENORM && NEW_L {
-                    // Invert only a well-conditioned B: a thin jet or a free-surface particle
-                    // has one small eigenvalue, and its inverse would amplify noise along it.
-                    corr[a] = if min_sym_eigenvalue(&b) >= min_eig {
-                        inverse(&b, 0.0).unwrap_or(IDENTITY)
-                    } else {
-                        fallback += 1;
-                        IDENTITY
-                    };
+                    let corrected;
+                    (corr[a], corrected) = correction(&b, min_eig);
+                    fallback += usize::from(!corrected);
                 }
                 if RATES {
                     let l = if RENORM && renorm_continuity {
@@ -251,67 +247,294 @@ pub fn kinematics_pass<
     }
 }
 
+/// One pair's share of B_i = Σ_j V_j (x_j − x_i) ⊗ ∇ᵢWᵢⱼ (`g` = ∇ᵢWᵢⱼ, `v` = V_j).
+#[inline(always)]
+fn b_term(b: &mut Mat2, v: Real, x_ij: Vec2, g: Vec2) {
+    b[0][0] -= v * x_ij[0] * g[0];
+    b[0][1] -= v * x_ij[0] * g[1];
+    b[1][0] -= v * x_ij[1] * g[0];
+    b[1][1] -= v * x_ij[1] * g[1];
+}
+
+/// L = B⁻¹, or the identity (false) where B's smallest eigenvalue is below `min_eig`.
+/// Only a well-conditioned B is inverted: a thin jet or a free-surface particle has one small
+/// eigenvalue, and its inverse would amplify noise along it.
+#[inline(always)]
+fn correction(b: &Mat2, min_eig: Real) -> (Mat2, bool) {
+    if min_sym_eigenvalue(b) >= min_eig {
+        (inverse(b, 0.0).unwrap_or(IDENTITY), true)
+    } else {
+        (IDENTITY, false)
+    }
+}
+
+/// With `NEW_L`, particle i's correction matrix L_i from its pairs (the first of the
+/// force passes' two loops over them, while they are in cache), stored in `corr`; the
+/// identity otherwise. Adds 1 to `fallback` where B was not inverted.
+#[inline(always)]
+fn force_correction<const NEW_L: bool>(
+    ch: &crate::neighbours::NeighbourChunk,
+    a: usize,
+    pos: &[Vec2],
+    vol: &[Real],
+    min_eig: Real,
+    corr: &mut Mat2,
+    fallback: &mut usize,
+) -> Mat2 {
+    if !NEW_L {
+        return IDENTITY;
+    }
+    let xi = pos[ch.start + a];
+    let mut b = [[0.0; 2]; 2];
+    for k in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
+        let j = ch.j[k] as usize;
+        let x_ij = sub(xi, pos[j]);
+        b_term(&mut b, vol[j], x_ij, scale(x_ij, ch.dwr[k]));
+    }
+    let corrected;
+    (*corr, corrected) = correction(&b, min_eig);
+    *fallback += usize::from(!corrected);
+    *corr
+}
+
 /// Momentum: Monaghan's symmetric pressure term with the plain gradient (momentum
-/// conserving), the viscous term `visc`, and gravity.
-pub fn force_pass<V: ViscousTerm, const RENORM: bool, const TURB: bool>(
+/// conserving), the viscous term `visc`, and gravity (no k-ε: see [`force_turbulence_pass`]).
+/// With `NEW_L`, each particle's correction matrix is formed first from the same pairs
+/// (see [`kinematics_pass`] for its definition) and stored in `ws.corr`; with `RENORM` the
+/// viscous term reads it.
+pub fn force_pass<V: ViscousTerm, const RENORM: bool, const NEW_L: bool>(
     nbrs: &NeighbourList,
     ws: &mut Workspace,
     visc: &V,
     gravity: Vec2,
+    min_eig: Real,
 ) {
-    let Workspace {
-        pos,
-        vel_visc,
-        rho,
-        p,
-        mass,
-        corr,
-        acc,
-        nut,
-        ..
-    } = ws;
-    let nut = &nut[..];
-    let (pos, vel, rho, p, mass, corr) = (
-        &pos[..],
-        &vel_visc[..],
-        &rho[..],
-        &p[..],
-        &mass[..],
-        &corr[..],
-    );
-    acc.par_chunks_mut(CHUNK)
+    // The outputs out of the workspace while the pass reads the rest of it.
+    let (mut acc, mut corr) = (std::mem::take(&mut ws.acc), std::mem::take(&mut ws.corr));
+    let f = PairForce::of(ws, false);
+    let fallback: usize = acc
+        .par_chunks_mut(CHUNK)
+        .zip(corr.par_chunks_mut(CHUNK))
         .zip(nbrs.chunks.par_iter())
-        .for_each(|(acc, ch)| {
+        .map(|((acc, corr), ch)| {
+            let mut fallback = 0;
             for (a, acc_a) in acc.iter_mut().enumerate() {
-                let i = ch.start + a;
-                let (xi, vi, rho_i) = (pos[i], vel[i], rho[i]);
-                let pi_r2 = p[i] / (rho_i * rho_i);
-                let l = &corr[i];
+                let pi = f.particle::<NEW_L>(ch, a, min_eig, &mut corr[a], &mut fallback);
                 let mut ai = [0.0; 2];
                 for k in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
                     let j = ch.j[k] as usize;
-                    let x_ij = sub(xi, pos[j]);
+                    let x_ij = sub(pi.x, f.pos[j]);
                     let g = scale(x_ij, ch.dwr[k]);
-                    let (rho_j, mj) = (rho[j], mass[j]);
-                    let coef = mj * (pi_r2 + p[j] / (rho_j * rho_j));
-                    ai = sub(ai, scale(g, coef));
-                    let g_hat = if RENORM { mat_vec(l, g) } else { g };
-                    let dv = visc.pair(&Pair {
-                        x_ij,
-                        r2: dot(x_ij, x_ij),
-                        v_ij: sub(vi, vel[j]),
-                        grad: g,
-                        grad_hat: g_hat,
-                        rho_i,
-                        rho_j,
-                        m_j: mj,
-                        nut_i: if TURB { nut[i] } else { 0.0 },
-                        nut_j: if TURB { nut[j] } else { 0.0 },
-                    });
-                    ai = add(ai, dv);
+                    f.pair::<V, RENORM, false>(visc, &pi, j, x_ij, g, &mut ai);
                 }
                 *acc_a = add(ai, gravity);
             }
+            fallback
+        })
+        .sum();
+    (ws.acc, ws.corr) = (acc, corr);
+    if NEW_L {
+        ws.n_uncorrected = fallback;
+    }
+}
+
+/// The fluid and ghost arrays a force pair reads.
+struct PairForce<'a> {
+    pos: &'a [Vec2],
+    vol: &'a [Real],
+    vel: &'a [Vec2],
+    rho: &'a [Real],
+    p_r2: &'a [Real],
+    mass: &'a [Real],
+    nut: &'a [Real],
+}
+
+/// Particle i's side of its pairs.
+struct ForceParticle {
+    x: Vec2,
+    v: Vec2,
+    rho: Real,
+    p_r2: Real,
+    l: Mat2,
+    nut: Real,
+}
+
+impl<'a> PairForce<'a> {
+    /// The arrays of `ws` a force pair reads (ν_T only with `turbulence`).
+    fn of(ws: &'a Workspace, turbulence: bool) -> Self {
+        Self {
+            pos: &ws.pos,
+            vol: &ws.vol,
+            vel: &ws.vel_visc,
+            rho: &ws.rho,
+            p_r2: &ws.p_r2,
+            mass: &ws.mass,
+            nut: if turbulence { &ws.nut } else { &[] },
+        }
+    }
+
+    /// Query particle `a` of chunk `ch`, with its correction matrix (formed here with `NEW_L`,
+    /// see [`force_correction`]).
+    #[inline(always)]
+    fn particle<const NEW_L: bool>(
+        &self,
+        ch: &crate::neighbours::NeighbourChunk,
+        a: usize,
+        min_eig: Real,
+        corr: &mut Mat2,
+        fallback: &mut usize,
+    ) -> ForceParticle {
+        let l = force_correction::<NEW_L>(ch, a, self.pos, self.vol, min_eig, corr, fallback);
+        let i = ch.start + a;
+        let rho = self.rho[i];
+        ForceParticle {
+            x: self.pos[i],
+            v: self.vel[i],
+            rho,
+            p_r2: self.p_r2[i],
+            l,
+            nut: self.nut.get(i).copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Adds pair j's pressure and viscous acceleration of particle i (∇ᵢWᵢⱼ = `g`) to `ai`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn pair<V: ViscousTerm, const RENORM: bool, const TURB: bool>(
+        &self,
+        visc: &V,
+        pi: &ForceParticle,
+        j: usize,
+        x_ij: Vec2,
+        g: Vec2,
+        ai: &mut Vec2,
+    ) {
+        let (rho_j, mj) = (self.rho[j], self.mass[j]);
+        let coef = mj * (pi.p_r2 + self.p_r2[j]);
+        *ai = sub(*ai, scale(g, coef));
+        let g_hat = if RENORM { mat_vec(&pi.l, g) } else { g };
+        let dv = visc.pair(&Pair {
+            x_ij,
+            r2: dot(x_ij, x_ij),
+            v_ij: sub(pi.v, self.vel[j]),
+            grad: g,
+            grad_hat: g_hat,
+            rho_i: pi.rho,
+            rho_j,
+            m_j: mj,
+            nut_i: if TURB { pi.nut } else { 0.0 },
+            nut_j: if TURB { self.nut[j] } else { 0.0 },
+        });
+        *ai = add(*ai, dv);
+    }
+}
+
+/// [`force_pass`] with the eddy viscosity, fused with the k-ε rates that read the same
+/// pairs: the renormalised velocity gradient and the diffusion of k and ε (see
+/// [`crate::physics::turbulence`]); then production, from the gradient itself or, with
+/// `m.filtered`, from its kernel average over the fluid neighbours (`w0` = W(0), the self
+/// weight) in further passes over the pairs (timed apart by the caller:
+/// [`turbulence_production`]).
+pub fn force_turbulence_pass<V: ViscousTerm, const RENORM: bool>(
+    nbrs: &NeighbourList,
+    ws: &mut Workspace,
+    visc: &V,
+    gravity: Vec2,
+    min_eig: Real,
+    m: &KEpsilon,
+) {
+    let n = ws.n_fluid;
+    ws.prod.resize(n, 0.0);
+    ws.diff_k.resize(n, 0.0);
+    ws.diff_eps.resize(n, 0.0);
+    ws.inv.resize(n, [0.0; 2]);
+    ws.vgrad.resize(n, [[0.0; 2]; 2]);
+    // The outputs out of the workspace while the pass reads the rest of it.
+    use std::mem::take;
+    let (mut acc, mut corr) = (take(&mut ws.acc), take(&mut ws.corr));
+    let (mut prod, mut diff_k, mut diff_eps) = (
+        take(&mut ws.prod),
+        take(&mut ws.diff_k),
+        take(&mut ws.diff_eps),
+    );
+    let (mut inv, mut vgrad) = (take(&mut ws.inv), take(&mut ws.vgrad));
+    let f = PairForce::of(ws, true);
+    let (vol, k, eps) = (&ws.vol[..], &ws.k[..], &ws.eps[..]);
+    let fallback: usize = acc
+        .par_chunks_mut(CHUNK)
+        .zip(corr.par_chunks_mut(CHUNK))
+        .zip(prod.par_chunks_mut(CHUNK))
+        .zip(diff_k.par_chunks_mut(CHUNK))
+        .zip(diff_eps.par_chunks_mut(CHUNK))
+        .zip(inv.par_chunks_mut(CHUNK))
+        .zip(vgrad.par_chunks_mut(CHUNK))
+        .zip(nbrs.chunks.par_iter())
+        .map(|(((((((acc, corr), prod), dk), de), inv), vg), ch)| {
+            let mut fallback = 0;
+            for a in 0..ch.len() {
+                let i = ch.start + a;
+                let pi = f.particle::<RENORM>(ch, a, min_eig, &mut corr[a], &mut fallback);
+                let mut ai = [0.0; 2];
+                let mut grad = [[0.0; 2]; 2];
+                let (mut sk, mut se) = (0.0, 0.0);
+                for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
+                    let j = ch.j[q] as usize;
+                    let x_ij = sub(pi.x, f.pos[j]);
+                    let dwr = ch.dwr[q];
+                    f.pair::<V, RENORM, true>(visc, &pi, j, x_ij, scale(x_ij, dwr), &mut ai);
+                    let vj = vol[j];
+                    let g = gradient_term(&mut grad, &pi.l, x_ij, dwr, vj, sub(f.vel[j], pi.v));
+                    let fk = vj * dot(x_ij, g) / (dot(x_ij, x_ij) + m.eta2);
+                    let nu2 = pi.nut + f.nut[j];
+                    sk += fk * (2.0 * m.nu + nu2 * m.inv_sigma_k) * (k[i] - k[j]);
+                    se += fk * (2.0 * m.nu + nu2 * m.inv_sigma_eps) * (eps[i] - eps[j]);
+                }
+                acc[a] = add(ai, gravity);
+                // With the filter, production comes from the filtered gradient.
+                if m.filtered {
+                    vg[a] = grad;
+                } else {
+                    inv[a] = KEpsilon::invariants(&grad);
+                    prod[a] = m.production(pi.nut, inv[a]);
+                }
+                dk[a] = sk;
+                de[a] = se;
+            }
+            fallback
+        })
+        .sum();
+    (ws.acc, ws.corr) = (acc, corr);
+    (ws.prod, ws.diff_k, ws.diff_eps) = (prod, diff_k, diff_eps);
+    (ws.inv, ws.vgrad) = (inv, vgrad);
+    if RENORM {
+        ws.n_uncorrected = fallback;
+    }
+}
+
+/// With `m.filtered`, production and invariants from the velocity gradient of
+/// [`force_turbulence_pass`] averaged `m.filter_passes` times over the fluid neighbours with
+/// the kernel's weights (`w0` = W(0), the self weight); nothing otherwise.
+pub fn turbulence_production(nbrs: &NeighbourList, ws: &mut Workspace, m: &KEpsilon, w0: Real) {
+    if !m.filtered {
+        return;
+    }
+    let n = ws.n_fluid;
+    // All but the last average go through the scratch buffer; the last one gives P.
+    ws.vgrad_f.resize(n, [[0.0; 2]; 2]);
+    for _ in 1..m.filter_passes {
+        kernel_average(nbrs, &ws.vol, &ws.vgrad, w0, n, &mut ws.vgrad_f);
+        std::mem::swap(&mut ws.vgrad, &mut ws.vgrad_f);
+    }
+    kernel_average(nbrs, &ws.vol, &ws.vgrad, w0, n, &mut ws.vgrad_f);
+    let nut = &ws.nut[..];
+    ws.prod
+        .par_iter_mut()
+        .zip(ws.inv.par_iter_mut())
+        .zip(ws.vgrad_f.par_iter())
+        .enumerate()
+        .for_each(|(i, ((prod, inv), g))| {
+            *inv = KEpsilon::invariants(g);
+            *prod = m.production(nut[i], *inv);
         });
 }
 
@@ -351,7 +574,7 @@ pub fn correction_matrices<K: Kernel>(
     ws.n_uncorrected
 }
 
-/// The velocity gradient of [`turbulence_pass`] alone: `ws.vel_visc` differentiated over the
+/// The velocity gradient of [`force_turbulence_pass`] alone: `ws.vel_visc` differentiated over the
 /// pairs of `nbrs` with the correction `ws.corr` (the identity gives the plain gradient),
 /// at each of the first `ws.n_fluid` particles. The operator that the verification of the
 /// kernels (K-3 … K-5) measures.
@@ -371,97 +594,6 @@ pub fn velocity_gradient(nbrs: &NeighbourList, ws: &Workspace) -> Vec<Mat2> {
             }
         });
     out
-}
-
-/// k-ε rates at the current state: velocity gradient (renormalised), production and the
-/// diffusion of k and ε (see [`crate::physics::turbulence`]).
-/// With `m.filtered`, production and invariants come from the velocity gradient averaged
-/// over the fluid neighbours with the kernel's weights (`w0` = W(0), the self weight), in a
-/// second pass over the same pairs.
-pub fn turbulence_pass(nbrs: &NeighbourList, ws: &mut Workspace, m: &KEpsilon, w0: Real) {
-    let n = ws.n_fluid;
-    ws.prod.resize(n, 0.0);
-    ws.diff_k.resize(n, 0.0);
-    ws.diff_eps.resize(n, 0.0);
-    ws.inv.resize(n, [0.0; 2]);
-    ws.vgrad.resize(n, [[0.0; 2]; 2]);
-    let Workspace {
-        pos,
-        vel_visc,
-        vol,
-        corr,
-        k,
-        eps,
-        nut,
-        prod,
-        diff_k,
-        diff_eps,
-        inv,
-        vgrad,
-        ..
-    } = ws;
-    let (pos, vel, vol, corr, k, eps, nut) = (
-        &pos[..],
-        &vel_visc[..],
-        &vol[..],
-        &corr[..],
-        &k[..],
-        &eps[..],
-        &nut[..],
-    );
-    prod.par_chunks_mut(CHUNK)
-        .zip(diff_k.par_chunks_mut(CHUNK))
-        .zip(diff_eps.par_chunks_mut(CHUNK))
-        .zip(inv.par_chunks_mut(CHUNK))
-        .zip(vgrad.par_chunks_mut(CHUNK))
-        .zip(nbrs.chunks.par_iter())
-        .for_each(|(((((prod, dk), de), inv), vg), ch)| {
-            for a in 0..ch.len() {
-                let i = ch.start + a;
-                let (xi, vi, l) = (pos[i], vel[i], &corr[i]);
-                let mut grad = [[0.0; 2]; 2];
-                let (mut sk, mut se) = (0.0, 0.0);
-                for q in ch.offsets[a] as usize..ch.offsets[a + 1] as usize {
-                    let j = ch.j[q] as usize;
-                    let x_ij = sub(xi, pos[j]);
-                    let vj = vol[j];
-                    let g = gradient_term(&mut grad, l, x_ij, ch.dwr[q], vj, sub(vel[j], vi));
-                    let f = vj * dot(x_ij, g) / (dot(x_ij, x_ij) + m.eta2);
-                    let nu2 = nut[i] + nut[j];
-                    sk += f * (2.0 * m.nu + nu2 * m.inv_sigma_k) * (k[i] - k[j]);
-                    se += f * (2.0 * m.nu + nu2 * m.inv_sigma_eps) * (eps[i] - eps[j]);
-                }
-                // With the filter, production comes from the filtered gradient below.
-                if m.filtered {
-                    vg[a] = grad;
-                } else {
-                    inv[a] = KEpsilon::invariants(&grad);
-                    prod[a] = m.production(nut[i], inv[a]);
-                }
-                dk[a] = sk;
-                de[a] = se;
-            }
-        });
-    if !m.filtered {
-        return;
-    }
-    // All but the last average go through the scratch buffer; the last one gives P.
-    ws.vgrad_f.resize(n, [[0.0; 2]; 2]);
-    for _ in 1..m.filter_passes {
-        kernel_average(nbrs, &ws.vol, &ws.vgrad, w0, n, &mut ws.vgrad_f);
-        std::mem::swap(&mut ws.vgrad, &mut ws.vgrad_f);
-    }
-    kernel_average(nbrs, &ws.vol, &ws.vgrad, w0, n, &mut ws.vgrad_f);
-    let nut = &ws.nut[..];
-    ws.prod
-        .par_iter_mut()
-        .zip(ws.inv.par_iter_mut())
-        .zip(ws.vgrad_f.par_iter())
-        .enumerate()
-        .for_each(|(i, ((prod, inv), g))| {
-            *inv = KEpsilon::invariants(g);
-            *prod = m.production(nut[i], *inv);
-        });
 }
 
 /// One Shepard kernel average of the fluid particles' velocity gradients into `out`.

@@ -130,7 +130,7 @@ pub fn run_with(
                 s.frame(sim).map_err(SolverError::Output)?;
             }
         }
-        sim.counters.time[8] += t0.elapsed();
+        sim.counters.add(super::Pass::Output, t0.elapsed());
         Ok(())
     };
     let stop_requested = |ctl: &Control| ctl.stop.is_some_and(|f| f.load(Ordering::SeqCst));

@@ -357,8 +357,8 @@ fn normal(rng: &mut Rng) -> f64 {
 fn phase_average_recovers_the_periodic_signal_and_the_noise() {
     let (t_period, bins, waves, sigma, amp) = (2.0, 40usize, 200usize, 0.1, 0.7);
     let nodes = 3;
-    let mut ph = PhaseAverage::new(t_period, 1.0, bins, nodes, 1);
-    let mut tm = Welford::new(nodes, 1);
+    let mut ph = PhaseAverage::new(t_period, 1.0, bins, nodes, vec![0], 1);
+    let mut tm = Welford::<f64>::new(nodes, 1);
     let mut rng = Rng(99);
     for n in 0..waves * bins {
         let t = 1.0 + n as f64 * t_period / bins as f64;

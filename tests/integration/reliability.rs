@@ -264,11 +264,12 @@ fn test_a_scene_beyond_the_machines_memory_is_refused_with_the_estimate_and_the_
     let dir = base.path().join("run");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("keep.txt"), "x").unwrap();
-    // 4,000 phase bins on the quick start's two grids: about 40 GB of accumulators.
+    // 10,000 phase bins on the quick start's two grids: about 24 GB of accumulators and
+    // 40 GB while a checkpoint is written.
     let o = bin()
         .args(["run", "--out"])
         .arg(&dir)
-        .args(["--set", "analysis.average.phase_bins=4000"])
+        .args(["--set", "analysis.average.phase_bins=10000"])
         .output()
         .unwrap();
     let t = text(&o);

@@ -278,7 +278,7 @@ fn test_resume_without_checkpoint_is_bad_input() {
     assert!(matches!(e, job::JobError::Input(_)), "{e}");
     assert!(e.to_string().contains(CHECKPOINT), "{e}");
     // A damaged checkpoint is named as such.
-    std::fs::write(d.path().join(CHECKPOINT), b"sphflume-ckpt-3\n\x01\x02").unwrap();
+    std::fs::write(d.path().join(CHECKPOINT), b"sphflume-ckpt-4\n\x01\x02").unwrap();
     let Err(e) = job::run(Start::Resume, &opts, &mut |_| {}) else {
         panic!("resumed from garbage")
     };
