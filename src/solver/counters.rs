@@ -69,11 +69,6 @@ impl Counters {
         self.time[pass as usize] += d;
     }
 
-    /// Seconds spent in `pass`.
-    pub fn seconds(&self, pass: Pass) -> f64 {
-        self.time[pass as usize].as_secs_f64()
-    }
-
     /// Total timed seconds.
     pub fn total(&self) -> Duration {
         self.time.iter().sum()
