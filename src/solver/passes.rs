@@ -459,7 +459,7 @@ pub fn force_turbulence_pass<V: ViscousTerm, const RENORM: bool>(
     );
     let (mut inv, mut vgrad) = (take(&mut ws.inv), take(&mut ws.vgrad));
     let f = PairForce::of(ws, true);
-    let (vol, k, eps) = (&ws.vol[..], &ws.k[..], &ws.eps[..]);
+    let (k, eps) = (&ws.k[..], &ws.eps[..]);
     let fallback: usize = acc
         .par_chunks_mut(CHUNK)
         .zip(corr.par_chunks_mut(CHUNK))
@@ -482,7 +482,7 @@ pub fn force_turbulence_pass<V: ViscousTerm, const RENORM: bool>(
                     let x_ij = sub(pi.x, f.pos[j]);
                     let dwr = ch.dwr[q];
                     f.pair::<V, RENORM, true>(visc, &pi, j, x_ij, scale(x_ij, dwr), &mut ai);
-                    let vj = vol[j];
+                    let vj = f.vol[j];
                     let g = gradient_term(&mut grad, &pi.l, x_ij, dwr, vj, sub(f.vel[j], pi.v));
                     let fk = vj * dot(x_ij, g) / (dot(x_ij, x_ij) + m.eta2);
                     let nu2 = pi.nut + f.nut[j];
