@@ -51,9 +51,74 @@ pub struct InterpolateArgs {
     /// Nodes with coverage below this are dry (NaN).
     #[arg(long, default_value_t = sphflume::analysis::spec::COVERAGE_MIN_DEFAULT)]
     pub coverage_min: f64,
+    /// Fields to compute and write, comma-separated: u, w, omega (grid differences),
+    /// omega_kernel (from the interpolated gradients), and p, k, eps, nut where the input
+    /// carries them; the coverage is always written. Default: all of these that the input
+    /// allows.
+    #[arg(long)]
+    pub fields: Option<String>,
+    /// zlib level of the NetCDF fields, 0 (none) to 9.
+    #[arg(long, default_value_t = DEFLATE_INTERPOLATE,
+          value_parser = clap::value_parser!(u8).range(0..=9))]
+    pub deflate: u8,
     /// Print a JSON line with read, tree-build, query and write times.
     #[arg(long)]
     pub timings: bool,
+}
+
+/// `interpolate`'s default zlib level (BENCHMARKS.md, "The one-shot interpolate").
+const DEFLATE_INTERPOLATE: u8 = 0;
+
+/// The fields `interpolate` can give: (name, index in `GRID_FIELDS`, carried scalar needed).
+const INTERPOLATE_FIELDS: [(&str, usize, Option<&str>); 8] = [
+    ("u", 0, None),
+    ("w", 1, None),
+    ("omega", 3, None),
+    ("omega_kernel", 4, None),
+    ("p", 2, Some("p")),
+    ("k", 7, Some("k")),
+    ("eps", 8, Some("eps")),
+    ("nut", 9, Some("nut")),
+];
+
+/// The `--fields` of `interpolate` for a cloud: what was asked (or everything the cloud
+/// allows), refused with the allowed names where a field is unknown or not carried.
+fn interpolate_fields(
+    asked: Option<&str>,
+    cloud: &sphflume::analysis::cloud::Cloud,
+) -> Result<Vec<usize>> {
+    let carried = |s: Option<&str>| s.is_none_or(|n| cloud.scalar(n).is_some());
+    let allowed: Vec<&str> = INTERPOLATE_FIELDS
+        .iter()
+        .filter(|f| carried(f.2))
+        .map(|f| f.0)
+        .collect();
+    let Some(asked) = asked else {
+        return Ok(INTERPOLATE_FIELDS
+            .iter()
+            .filter(|f| carried(f.2))
+            .map(|f| f.1)
+            .collect());
+    };
+    let mut out = Vec::new();
+    for name in asked.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        match INTERPOLATE_FIELDS.iter().find(|f| f.0 == name) {
+            Some(f) if carried(f.2) => out.push(f.1),
+            _ => {
+                return Err(input_err(anyhow!(
+                    "--fields: '{name}' is not one this input gives; allowed {}",
+                    allowed.join(", ")
+                )))
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(input_err(anyhow!(
+            "--fields: no field named; allowed {}",
+            allowed.join(", ")
+        )));
+    }
+    Ok(out)
 }
 
 fn parse_grid(text: &str) -> Result<Grid> {
@@ -128,12 +193,26 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
         }
     }
     let grid = parse_grid(&a.grid)?;
+    // Unknown names are refused before the input is read; carried ones after.
+    if let Some(f) = &a.fields {
+        let known: Vec<&str> = INTERPOLATE_FIELDS.iter().map(|f| f.0).collect();
+        if let Some(bad) = f
+            .split(',')
+            .map(str::trim)
+            .find(|n| !n.is_empty() && !known.contains(n))
+        {
+            return Err(input_err(anyhow!(
+                "--fields: unknown field '{bad}'; allowed {}",
+                known.join(", ")
+            )));
+        }
+    }
     let columns = match &a.columns {
         Some(c) => ColumnMap::parse(c).map_err(|e| input_err(anyhow!(e)))?,
         None => ColumnMap::default(),
     };
     let t_read = Instant::now();
-    let source = driver::open_single(&a.input, &columns, a.spacing).map_err(input_err)?;
+    let mut source = driver::open_single(&a.input, &columns, a.spacing).map_err(input_err)?;
     if source.is_empty() {
         return Err(input_err(anyhow!("{}: no frames", a.input.display())));
     }
@@ -144,7 +223,7 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
             source.len() - 1
         )));
     }
-    let cloud = source.frame(k, &a.input).map_err(input_err)?;
+    let cloud = source.take_frame(k, &a.input).map_err(input_err)?;
     let read_s = t_read.elapsed().as_secs_f64();
     let defaults = driver::snapshot_defaults(&source);
     let spacing = a
@@ -156,17 +235,27 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
         .or(defaults.map(|d| d.1))
         .unwrap_or(sphflume::scene::HDX_DEFAULT);
     let kernel = defaults.map_or(KernelKind::WendlandC2, |d| d.0);
+    let asked = interpolate_fields(a.fields.as_deref(), &cloud)?;
+    let written = pipeline::Written::of(asked.iter().copied());
     let set = Settings {
         kernel,
         h: hdx * spacing,
         method,
         coverage_min: a.coverage_min,
-        gradients: true,
+        gradients: written.has(4),
     };
     let t_tree = Instant::now();
     let u: Vec<f64> = cloud.vel.iter().map(|v| v[0]).collect();
     let w: Vec<f64> = cloud.vel.iter().map(|v| v[1]).collect();
-    let (fields, slots) = pipeline::cloud_fields(&cloud, &u, &w);
+    // u and w always (the vorticity needs them); a carried scalar only when asked for.
+    let (all, all_slots) = pipeline::cloud_fields(&cloud, &u, &w);
+    let (fields, slots): (Vec<&[f64]>, Vec<usize>) = all
+        .into_iter()
+        .zip(all_slots)
+        .enumerate()
+        .filter(|(k, (_, s))| *k < 2 || written.has(*s))
+        .map(|(_, fs)| fs)
+        .unzip();
     let interp = Interpolator::new(
         set,
         &cloud.pos,
@@ -177,7 +266,7 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
     );
     let tree_s = t_tree.elapsed().as_secs_f64();
     let t_query = Instant::now();
-    let mut frame = pipeline::grid_frame(&interp, &grid, &slots, backend);
+    let mut frame = pipeline::grid_frame(&interp, &grid, &slots, backend, written);
     frame.time = cloud.time;
     let query_s = t_query.elapsed().as_secs_f64();
     let t_write = Instant::now();
@@ -197,11 +286,11 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
         meta: &meta,
         turbulence,
     };
-    sphflume::analysis::layouts::write_frame_nc(&a.out, &grid, &frame, &layout)
+    sphflume::analysis::layouts::write_frame_nc(&a.out, &grid, &frame, &layout, written, a.deflate)
         .map_err(|e| anyhow!(e))
         .with_context(|| format!("writing {}", a.out.display()))?;
     if let Some(v) = &a.vtk {
-        let fields = pipeline::frame_fields(&frame, turbulence);
+        let fields = pipeline::frame_fields(&frame, written);
         sphflume::output::grid_vtk::write_vti(v, &grid, &fields, &prov).map_err(|e| anyhow!(e))?;
     }
     let write_s = t_write.elapsed().as_secs_f64();

@@ -225,7 +225,60 @@ fn test_analysis_commands_and_their_bad_input() {
     assert_eq!(j["particles"], 400);
     assert!(j["query_s"].as_f64().unwrap() >= 0.0 && j["tree_build_s"].is_number());
     assert!(d.join("g.nc").exists() && d.join("g.vti").exists());
+    // Every field the input allows, and only those: p, k, ε, ν_T are not in the CSV and the
+    // surface maps are not interpolate's. U = z is linear and V = 0, so ω = ∂U/∂z − ∂V/∂x
+    // = 1, which the first-order (MLS) interpolation reproduces exactly at an interior node.
+    let vars = |f: &std::path::Path| -> Vec<String> {
+        let nc = netcdf::open(f).unwrap();
+        let mut v: Vec<String> = nc.variables().map(|v| v.name()).collect();
+        v.sort();
+        v
+    };
+    let fields = |f: &std::path::Path| -> Vec<String> {
+        vars(f)
+            .into_iter()
+            .filter(|n| !["x", "z", "time", "time_actual"].contains(&n.as_str()))
+            .filter(|n| !n.starts_with("run_") && !n.ends_with("_bnds") && !n.contains("crs"))
+            .collect()
+    };
+    assert_eq!(
+        fields(&d.join("g.nc")),
+        ["coverage", "omega", "omega_kernel", "u", "w"],
+        "{:?}",
+        vars(&d.join("g.nc"))
+    );
+    let nc = netcdf::open(d.join("g.nc")).unwrap();
+    // Node (x, z) = (0.5, 0.5): index 10 of x and of z on the 0.05 m grid.
+    for name in ["omega", "omega_kernel"] {
+        let v: Vec<f64> = nc.variable(name).unwrap().get_values(..).unwrap();
+        let om = v[10 * 21 + 10];
+        assert!((om - 1.0).abs() < 1e-9, "{name} = {om} at (0.5, 0.5)");
+    }
+    // --fields u,w: those and the coverage only; a field the input does not carry is refused
+    // with the names it allows.
+    let only = sphflume()
+        .args(["-q", "interpolate", "--input"])
+        .arg(&csv)
+        .args(["--grid", "0,1,0.05,0,1.2,0.05", "--spacing", "0.05"])
+        .args(["--fields", "u,w", "--deflate", "1", "--out"])
+        .arg(d.join("uw.nc"))
+        .output()
+        .unwrap();
+    assert!(
+        only.status.success(),
+        "{}",
+        String::from_utf8_lossy(&only.stderr)
+    );
+    assert_eq!(fields(&d.join("uw.nc")), ["coverage", "u", "w"]);
     for (args, needle) in [
+        (
+            vec!["--grid", "0,1,0.05,0,1,0.05", "--fields", "u,p"],
+            "'p' is not one this input gives; allowed u, w, omega, omega_kernel",
+        ),
+        (
+            vec!["--grid", "0,1,0.05,0,1,0.05", "--deflate", "12"],
+            "12 is not in 0..=9",
+        ),
         (vec!["--grid", "0,1,0.05"], "expected six numbers"),
         (vec!["--grid", "1,0,0.05,0,1,0.05"], "x1 > x0"),
         (

@@ -5,7 +5,10 @@ Times the interpolation (tree builds, query, sums), not the CSV read. Also reads
 NetCDF of the same input and reports both errors against the analytic Taylor–Green cell.
 
 usage: python interp_scipy.py PARTICLES.csv N [SPHFLUME.nc ...]
-Prints one JSON line per result."""
+       python interp_scipy.py PARTICLES.csv N --write OUT.nc
+Prints one JSON line per result. With --write the fields go to a NetCDF file (u, w, omega,
+coverage, as `sphflume interpolate` writes them) and nothing is compared, so that the whole
+process, timed from outside, is the peer of the whole `sphflume interpolate` command."""
 import json
 import sys
 import time
@@ -16,6 +19,9 @@ from scipy.spatial import cKDTree
 
 path, n = sys.argv[1], int(sys.argv[2])
 others = sys.argv[3:]
+write = None
+if others[:1] == ["--write"]:
+    write, others = others[1], []
 data = np.loadtxt(path, delimiter=",", skiprows=1)
 x, z, u, w, m, rho = data.T
 dx = 1.0 / n
@@ -56,6 +62,18 @@ ui = ui.reshape(X.shape)
 wi = wi.reshape(X.shape)
 om = np.gradient(ui, dx, axis=0) - np.gradient(wi, dx, axis=1)
 t1 = time.perf_counter()
+if write:
+    import netCDF4
+
+    with netCDF4.Dataset(write, "w") as ds:
+        ds.createDimension("x", gx.size)
+        ds.createDimension("z", gz.size)
+        ds.createVariable("x", "f8", ("x",))[:] = gx
+        ds.createVariable("z", "f8", ("z",))[:] = gz
+        for name, v in [("u", ui), ("w", wi), ("omega", om), ("coverage", s0.reshape(X.shape))]:
+            ds.createVariable(name, "f8", ("z", "x"))[:] = v
+    print(json.dumps({"code": "scipy cKDTree + numpy (Shepard), written", "particles": int(x.size), "nodes": int(X.size), "seconds": t1 - t0}))
+    sys.exit(0)
 eu, eo = errors(ui, om)
 print(json.dumps({"code": "scipy cKDTree + numpy (Shepard)", "particles": int(x.size), "nodes": int(X.size), "seconds": t1 - t0, "u_rms_error": eu, "omega_rel_rms_error": eo}))
 

@@ -6,6 +6,7 @@
 //! PartVTK CSV) and VTK `.vtu` point data.
 use super::series::{SeriesFrame, SeriesOptions};
 use crate::real::{Real, Vec2};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Errors reading particle files: always the file, the place in it and what was expected.
@@ -300,32 +301,38 @@ pub fn read_csv_timed(
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    let head = dualsphysics_head(&whole);
+    // A UTF-8 byte-order mark is not part of the first line.
+    let whole = whole.strip_prefix('\u{feff}').unwrap_or(&whole);
+    let head = dualsphysics_head(whole);
     let (time, skipped) = head.unwrap_or((0.0, 0));
-    let text: String = whole
-        .lines()
-        .skip(skipped)
-        .flat_map(|l| [l, "\n"])
-        .collect();
-    let header_line = text
-        .lines()
-        .position(|l| !l.trim().is_empty() && !l.starts_with('#'))
-        .ok_or_else(|| {
-            format_err(
-                path,
-                "line 1",
-                "a header line (x, z, u, w, …)",
-                "an empty file",
-            )
-        })?;
-    let header = text.lines().nth(header_line).unwrap_or("");
+    // Byte offset and line number (0-based) of the header line: the first line after the
+    // PartVTK head that is neither blank nor a comment.
+    let mut offset = 0usize;
+    let mut header_at = None;
+    for (k, line) in whole.split_inclusive('\n').enumerate() {
+        let l = line.trim();
+        if k >= skipped && !l.is_empty() && !l.starts_with('#') {
+            header_at = Some((offset, k));
+            break;
+        }
+        offset += line.len();
+    }
+    let (header_start, header_line) = header_at.ok_or_else(|| {
+        format_err(
+            path,
+            "line 1",
+            "a header line (x, z, u, w, …)",
+            "an empty file",
+        )
+    })?;
+    let rest = &whole[header_start..];
+    let header_len = rest.find('\n').map_or(rest.len(), |e| e + 1);
+    let header = &rest[..header_len];
     let delim = if header.contains(';') { b';' } else { b',' };
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(delim)
-        .comment(Some(b'#'))
         .trim(csv::Trim::All)
-        .flexible(false)
-        .from_reader(text.as_bytes());
+        .from_reader(header.as_bytes());
     let headers: Vec<String> = rdr
         .headers()
         .map_err(|e| format_err(path, "header", "a header line", e.to_string()))?
@@ -381,43 +388,26 @@ pub fn read_csv_timed(
                 .map(|c| (*k, c))
         })
         .collect();
-    let mut data: Vec<Vec<Real>> = vec![Vec::new(); NAMES.len()];
-    let mut sdata: Vec<Vec<Real>> = vec![Vec::new(); scalar_cols.len()];
-    for (rec_no, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| {
-            let line = e.position().map(|p| p.line()).unwrap_or(0) + skipped as u64;
-            format_err(
-                path,
-                format!("line {line}"),
-                format!("{} fields", headers.len()),
-                e.to_string(),
-            )
-        })?;
-        let line = rec
-            .position()
-            .map(|p| p.line())
-            .unwrap_or(rec_no as u64 + 2)
-            + skipped as u64;
-        let parse = |c: usize| -> Result<Real, ReadError> {
-            let s = rec.get(c).unwrap_or("");
-            s.parse::<Real>().map_err(|_| {
-                format_err(
-                    path,
-                    format!("line {line}, column '{}'", headers[c]),
-                    "a number",
-                    format!("'{s}'"),
-                )
-            })
-        };
-        for (k, c) in cols.iter().enumerate() {
-            if let Some(c) = c {
-                data[k].push(parse(*c)?);
-            }
-        }
-        for (k, (_, c)) in scalar_cols.iter().enumerate() {
-            sdata[k].push(parse(*c)?);
-        }
-    }
+    let wanted: Vec<usize> = cols
+        .iter()
+        .flatten()
+        .copied()
+        .chain(scalar_cols.iter().map(|(_, c)| *c))
+        .collect();
+    let body = &rest[header_len..];
+    let first_line = header_line + 2;
+    let mut parsed = parse_columns(body, delim, headers.len(), &wanted)
+        .map_err(|e| e.into_read_error(path, body, first_line, &headers))?
+        .into_iter();
+    let mut data: Vec<Vec<Real>> = cols
+        .iter()
+        .map(|c| match c {
+            Some(_) => parsed.next().unwrap_or_default(),
+            None => Vec::new(),
+        })
+        .collect();
+    let sdata: Vec<Vec<Real>> = parsed.collect();
+    data.resize(NAMES.len(), Vec::new());
     let n = data[0].len();
     let get = |k: usize| cols[k].map(|_| data[k].as_slice());
     let vol = volumes(path, get(4), get(5), n, rule)?;
@@ -435,6 +425,157 @@ pub fn read_csv_timed(
     };
     cloud.validate(path)?;
     Ok((cloud, head.is_some()))
+}
+
+/// Where the data lines of a CSV file went wrong: the byte offset of the line in the body and
+/// what was wrong with it.
+#[derive(Debug)]
+struct LineError {
+    at: usize,
+    kind: LineErrorKind,
+}
+
+#[derive(Debug)]
+enum LineErrorKind {
+    Fields(usize),
+    Number { column: usize, text: String },
+}
+
+impl LineError {
+    /// The error in the reader's terms: the line counted from the file's start.
+    fn into_read_error(
+        self,
+        path: &Path,
+        body: &str,
+        first_line: usize,
+        headers: &[String],
+    ) -> ReadError {
+        let line = first_line
+            + body.as_bytes()[..self.at]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+        match self.kind {
+            LineErrorKind::Fields(found) => format_err(
+                path,
+                format!("line {line}"),
+                format!("{} fields", headers.len()),
+                format!("{found} fields"),
+            ),
+            LineErrorKind::Number { column, text } => format_err(
+                path,
+                format!("line {line}, column '{}'", headers[column]),
+                "a number",
+                format!("'{text}'"),
+            ),
+        }
+    }
+}
+
+/// Data lines per parallel piece: large enough that a piece's start-up costs nothing.
+const CSV_PIECE_BYTES: usize = 1 << 20;
+
+/// The numbers of columns `wanted` of every data line of `body`, one vector per wanted
+/// column, in line order. A line has `width` fields split at `delim`, each trimmed of
+/// whitespace and of one pair of surrounding quotes; blank lines and lines starting with `#`
+/// are skipped. Pieces of about a megabyte, cut at line ends, are parsed in parallel and
+/// joined in order, so the result does not depend on the thread count.
+fn parse_columns(
+    body: &str,
+    delim: u8,
+    width: usize,
+    wanted: &[usize],
+) -> Result<Vec<Vec<Real>>, LineError> {
+    let bytes = body.as_bytes();
+    let mut cuts = vec![0usize];
+    while *cuts.last().unwrap_or(&0) < bytes.len() {
+        let from = cuts[cuts.len() - 1] + CSV_PIECE_BYTES;
+        let cut = if from >= bytes.len() {
+            bytes.len()
+        } else {
+            bytes[from..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(bytes.len(), |p| from + p + 1)
+        };
+        cuts.push(cut);
+    }
+    let pieces: Vec<Result<Vec<Vec<Real>>, LineError>> = cuts
+        .par_windows(2)
+        .map(|c| parse_piece(&body[c[0]..c[1]], c[0], delim, width, wanted))
+        .collect();
+    let pieces = pieces.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let rows: usize = pieces.iter().map(|p| p.first().map_or(0, Vec::len)).sum();
+    let out: Vec<Vec<Real>> = (0..wanted.len())
+        .into_par_iter()
+        .map(|k| {
+            let mut o = Vec::with_capacity(rows);
+            for p in &pieces {
+                o.extend_from_slice(&p[k]);
+            }
+            o
+        })
+        .collect();
+    Ok(out)
+}
+
+/// [`parse_columns`] of one piece starting at byte `base` of the body.
+fn parse_piece(
+    piece: &str,
+    base: usize,
+    delim: u8,
+    width: usize,
+    wanted: &[usize],
+) -> Result<Vec<Vec<Real>>, LineError> {
+    let estimate = piece.len() / (width * 8).max(1);
+    let mut out: Vec<Vec<Real>> = (0..wanted.len())
+        .map(|_| Vec::with_capacity(estimate))
+        .collect();
+    // Which wanted slots each file column feeds (a column may feed two, e.g. rho).
+    let mut feeds: Vec<Vec<usize>> = vec![Vec::new(); width];
+    for (slot, &c) in wanted.iter().enumerate() {
+        feeds[c].push(slot);
+    }
+    let mut at = base;
+    for line in piece.as_bytes().split_inclusive(|&b| b == b'\n') {
+        let start = at;
+        at += line.len();
+        let l = line.trim_ascii();
+        if l.is_empty() || l[0] == b'#' {
+            continue;
+        }
+        let mut n = 0usize;
+        for (c, field) in l.split(|&b| b == delim).enumerate() {
+            n += 1;
+            if c >= width || feeds[c].is_empty() {
+                continue;
+            }
+            let f = field.trim_ascii();
+            let f = f
+                .strip_prefix(b"\"")
+                .and_then(|f| f.strip_suffix(b"\""))
+                .unwrap_or(f);
+            // fast-float2: the shortest-path parse of Lemire's algorithm, the same values
+            // as `str::parse` at about twice its speed on long mantissas.
+            let v: Real = fast_float2::parse(f).map_err(|_| LineError {
+                at: start,
+                kind: LineErrorKind::Number {
+                    column: c,
+                    text: String::from_utf8_lossy(f).into_owned(),
+                },
+            })?;
+            for &slot in &feeds[c] {
+                out[slot].push(v);
+            }
+        }
+        if n != width {
+            return Err(LineError {
+                at: start,
+                kind: LineErrorKind::Fields(n),
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// The block headers of a zlib-compressed `.vtu`'s inline binary arrays, checked before
@@ -771,6 +912,15 @@ impl Source {
         self.len() == 0
     }
 
+    /// [`Self::frame`], moving a single-frame file's cloud out instead of copying it (a
+    /// later call for it reads an empty cloud).
+    pub fn take_frame(&mut self, k: usize, path: &Path) -> Result<Cloud, ReadError> {
+        match self {
+            Source::Single(c) if k == 0 => Ok(std::mem::take(&mut **c)),
+            _ => self.frame(k, path),
+        }
+    }
+
     /// Frame `k`.
     pub fn frame(&self, k: usize, path: &Path) -> Result<Cloud, ReadError> {
         match self {
@@ -842,4 +992,67 @@ fn declared_point_arrays(path: &Path) -> Vec<String> {
             Some(rest.split('"').next()?.to_string())
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parallel parser reads what the standard library reads, line for line: comments,
+    /// blank lines, CRLF ends, padded and quoted fields; a body several pieces long joins
+    /// its pieces in order; an error names the line counted from the file's start.
+    #[test]
+    fn test_parse_columns_reads_what_str_parse_reads() {
+        let small = "# a comment\n1.5, -2e-3 ,\"7\"\r\n\n  3,4.25,-0\n";
+        let cols = parse_columns(small, b',', 3, &[2, 0, 0]).unwrap();
+        assert_eq!(cols, vec![vec![7.0, -0.0], vec![1.5, 3.0], vec![1.5, 3.0]]);
+        assert!(cols[0][1].is_sign_negative(), "-0 keeps its sign");
+
+        // About 4.7 MB: five pieces. Values with 17 significant digits, as the solver writes.
+        let rows = 100_000;
+        let value =
+            |i: usize, c: usize| (i as f64 * 0.618_033_988_749_894_9 + c as f64).sin() * 1e3;
+        let mut body = String::new();
+        for i in 0..rows {
+            body += &format!("{:.16e};{:.16e};{}\n", value(i, 0), value(i, 1), i);
+        }
+        assert!(body.len() > 3 * CSV_PIECE_BYTES);
+        let cols = parse_columns(&body, b';', 3, &[1, 2]).unwrap();
+        assert_eq!(cols[0].len(), rows);
+        for (i, line) in body.lines().enumerate() {
+            let want: Vec<f64> = line.split(';').map(|s| s.parse().unwrap()).collect();
+            assert_eq!(cols[0][i].to_bits(), want[1].to_bits(), "line {i}");
+            assert_eq!(cols[1][i], i as f64);
+        }
+
+        // A bad number on data line 80,001 (body line 80,000, 0-based) of a file whose body
+        // starts on line 2: the error is at line 80,002, in the fourth piece.
+        let error_of = |bad: &str| {
+            parse_columns(bad, b';', 3, &[1])
+                .unwrap_err()
+                .into_read_error(
+                    Path::new("f.csv"),
+                    bad,
+                    2,
+                    &["a".into(), "b".into(), "c".into()],
+                )
+        };
+        let mut lines: Vec<&str> = body.lines().collect();
+        lines[80_000] = "1;x1;3";
+        let bad = lines.join("\n");
+        let e = error_of(&bad);
+        let msg = e.to_string();
+        assert!(
+            msg.contains("line 80002, column 'b'") && msg.contains("'x1'"),
+            "{msg}"
+        );
+        // A short line: its field count.
+        lines[80_000] = "1;2";
+        let bad = lines.join("\n");
+        let e = error_of(&bad);
+        assert!(
+            e.to_string().contains("line 80002") && e.to_string().contains("2 fields"),
+            "{e}"
+        );
+    }
 }

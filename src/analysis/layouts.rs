@@ -6,7 +6,7 @@
 use super::average::PhaseAverage;
 use super::grid::{Grid, PointSet};
 use super::pipeline::{
-    frame_fields, surface_vars, written, GridFrame, MeanFields, GRID_FIELDS, NGF,
+    frame_fields, surface_vars, GridFrame, MeanFields, Written, GRID_FIELDS, NGF,
 };
 use super::spec::AverageSpec;
 use super::surface::SurfaceLine;
@@ -24,12 +24,7 @@ pub struct Layout<'a> {
 }
 
 /// The per-frame grid fields (`GRID_FIELDS` and coverage) on (`lead`, z, x).
-fn define_frame_fields(
-    nc: &mut NcFile,
-    g: &Grid,
-    lead: &str,
-    turbulence: bool,
-) -> Result<(), String> {
+fn define_frame_fields(nc: &mut NcFile, g: &Grid, lead: &str, w: Written) -> Result<(), String> {
     let cov = (
         "coverage",
         "1",
@@ -39,7 +34,7 @@ fn define_frame_fields(
     let fields = GRID_FIELDS
         .into_iter()
         .enumerate()
-        .filter(|(i, _)| written(*i, turbulence))
+        .filter(|(i, _)| w.has(*i))
         .map(|(_, f)| f);
     for (name, units, std, long) in fields.chain([cov]) {
         nc.var(
@@ -58,9 +53,9 @@ pub fn put_frame_fields(
     g: &Grid,
     f: &GridFrame,
     k: usize,
-    turbulence: bool,
+    w: Written,
 ) -> Result<(), String> {
-    for (name, v) in frame_fields(f, turbulence) {
+    for (name, v) in frame_fields(f, w) {
         nc.put(name, v, &[k, 0, 0], &[1, g.nz, g.nx])?;
     }
     Ok(())
@@ -73,28 +68,37 @@ pub fn define_grid(
     g: &Grid,
     lead: Option<&str>,
     axes: &AxisLabels,
-    turbulence: bool,
+    w: Written,
 ) -> Result<(), String> {
     nc.grid_axes(&g.xs(), &g.zs(), g.spacing, axes)?;
     if let Some(lead) = lead {
         if lead == "time" {
             nc.time_axis()?;
         }
-        define_frame_fields(nc, g, lead, turbulence)?;
+        define_frame_fields(nc, g, lead, w)?;
     }
     Ok(())
 }
 
-/// One frame on one grid as a NetCDF file (the one-shot `sphflume interpolate`).
-pub fn write_frame_nc(path: &Path, g: &Grid, f: &GridFrame, l: &Layout) -> Result<(), String> {
+/// One frame on one grid as a NetCDF file (the one-shot `sphflume interpolate`): the
+/// fields `w`, deflated at `deflate` (0: stored as they are).
+pub fn write_frame_nc(
+    path: &Path,
+    g: &Grid,
+    f: &GridFrame,
+    l: &Layout,
+    w: Written,
+    deflate: u8,
+) -> Result<(), String> {
     let mut nc = NcFile::create_for(
         path,
         &format!("sphflume fields on grid '{}'", g.name),
         l.meta,
     )?;
-    define_grid(&mut nc, g, Some("time"), &l.meta.axes, l.turbulence)?;
+    nc.deflate(deflate);
+    define_grid(&mut nc, g, Some("time"), &l.meta.axes, w)?;
     nc.put_time(0, f.time, f.time)?;
-    put_frame_fields(&mut nc, g, f, 0, l.turbulence)?;
+    put_frame_fields(&mut nc, g, f, 0, w)?;
     nc.finish()
 }
 
@@ -245,7 +249,7 @@ pub fn write_mean_nc(
         &format!("sphflume time-mean fields on grid '{}'", g.name),
         l.meta,
     )?;
-    define_grid(&mut nc, g, None, &l.meta.axes, l.turbulence)?;
+    define_grid(&mut nc, g, None, &l.meta.axes, Written::run(l.turbulence))?;
     nc.time_window(a.start, a.end())?;
     window_attr(&mut nc, a, "; wet-conditional means")?;
     let (u, ms, pa) = ("m s-1", Some("sea_water_x_velocity"), "Pa");
@@ -431,7 +435,7 @@ pub fn write_phase_nc(
         meta_,
     )?;
     nc.single_precision();
-    define_grid(&mut nc, g, None, &meta_.axes, false)?;
+    define_grid(&mut nc, g, None, &meta_.axes, Written::run(false))?;
     nc.time_scalar(0.5 * (a.start + a.end()))?;
     window_attr(&mut nc, a, "")?;
     let nb = ph.bins.len();
@@ -578,13 +582,14 @@ pub fn write_breaking_nc(
     };
     let mut nc = NcFile::create_for(&dir.join("breaking.nc"), title, l.meta)?;
     nc.global_attr("grid", &g.name)?;
-    define_grid(&mut nc, g, None, &l.meta.axes, l.turbulence)?;
+    define_grid(&mut nc, g, None, &l.meta.axes, Written::run(l.turbulence))?;
     event_axis(&mut nc)?;
-    define_frame_fields(&mut nc, g, "event_frame", l.turbulence)?;
+    let w = Written::run(l.turbulence);
+    define_frame_fields(&mut nc, g, "event_frame", w)?;
     for (k, (f, _)) in kept.iter().enumerate() {
-        put_frame_fields(&mut nc, g, f, k, l.turbulence)?;
+        put_frame_fields(&mut nc, g, f, k, w)?;
     }
-    let names: Vec<&str> = super::pipeline::frame_fields(&kept[0].0, l.turbulence)
+    let names: Vec<&str> = super::pipeline::frame_fields(&kept[0].0, w)
         .into_iter()
         .map(|(n, _)| n)
         .collect();

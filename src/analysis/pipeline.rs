@@ -464,7 +464,13 @@ impl Analyzer {
             .grids
             .iter()
             .map(|gs| {
-                let mut f = grid_frame(&interp, &gs.grid, &slots, self.spec.backend);
+                let mut f = grid_frame(
+                    &interp,
+                    &gs.grid,
+                    &slots,
+                    self.spec.backend,
+                    Written::of(0..NGF),
+                );
                 f.time = cloud.time;
                 f
             })
@@ -666,13 +672,14 @@ impl Analyzer {
                     )
                     .map_err(out_err)?;
                     nc.single_precision();
-                    define_grid(&mut nc, g, Some("time"), &fm.axes, turbulence).map_err(out_err)?;
+                    define_grid(&mut nc, g, Some("time"), &fm.axes, Written::run(turbulence))
+                        .map_err(out_err)?;
                     gs.nc = Some(nc);
                 }
                 let nc = gs.nc.as_mut().expect("created");
                 let k = gs.nc_frames;
                 nc.put_time(k, t, t_actual).map_err(out_err)?;
-                put_frame_fields(nc, g, f, k, turbulence).map_err(out_err)?;
+                put_frame_fields(nc, g, f, k, Written::run(turbulence)).map_err(out_err)?;
                 gs.nc_frames += 1;
             }
             #[cfg(feature = "vtk")]
@@ -684,7 +691,7 @@ impl Analyzer {
                 crate::output::grid_vtk::write_vti(
                     &dir.join(&name),
                     g,
-                    &frame_fields(f, turbulence),
+                    &frame_fields(f, Written::run(turbulence)),
                     &format!("t = {t_actual}"),
                 )
                 .map_err(out_err)?;
@@ -1129,16 +1136,43 @@ pub fn cloud_fields<'a>(
 }
 
 /// Interpolate one frame on grid `g` (interpolator field f goes to `GRID_FIELDS[slots[f]]`;
-/// u and w first), with vorticity both ways; the surface maps are left NaN.
-pub fn grid_frame(interp: &Interpolator, g: &Grid, slots: &[usize], backend: Backend) -> GridFrame {
+/// u and w first), with the vorticity of `w` by grid differences (`omega`) and from the
+/// interpolated gradients (`omega_kernel`, which needs an interpolator with gradients). The
+/// fields outside `w` are left empty, those of `w` that are not interpolated here (the
+/// surface maps) NaN.
+pub fn grid_frame(
+    interp: &Interpolator,
+    g: &Grid,
+    slots: &[usize],
+    backend: Backend,
+    w: Written,
+) -> GridFrame {
     let s = interp.on_grid(g, backend);
-    let mut fields = vec![vec![Real::NAN; g.len()]; NGF];
+    // A field neither computed nor written stays empty (no pages touched for it).
+    let mut fields: Vec<Vec<Real>> = (0..NGF)
+        .map(|i| {
+            if w.has(i) {
+                vec![Real::NAN; g.len()]
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
     for (f, &slot) in slots.iter().enumerate() {
         fields[slot] = s.field(f);
     }
-    fields[3] = derived::vorticity(g, &fields[0], &fields[1]);
-    let (gu, gw) = (s.grad(0), s.grad(1));
-    fields[4] = gu.iter().zip(&gw).map(|(a, b)| a[1] - b[0]).collect();
+    if w.has(3) {
+        fields[3] = derived::vorticity(g, &fields[0], &fields[1]);
+    }
+    if w.has(4) {
+        let (gu, gw) = (s.grad(0), s.grad(1));
+        assert_eq!(
+            gu.len(),
+            g.len(),
+            "omega_kernel needs the interpolated gradients"
+        );
+        fields[4] = gu.iter().zip(&gw).map(|(a, b)| a[1] - b[0]).collect();
+    }
     GridFrame {
         time: 0.0,
         fields,
@@ -1146,13 +1180,13 @@ pub fn grid_frame(interp: &Interpolator, g: &Grid, slots: &[usize], backend: Bac
     }
 }
 
-/// The fields of a frame as (name, values): k, ε and ν_T only with `turbulence`.
-pub fn frame_fields(f: &GridFrame, turbulence: bool) -> Vec<(&'static str, &[Real])> {
+/// The fields of a frame as (name, values), those of `w`, and the coverage.
+pub fn frame_fields(f: &GridFrame, w: Written) -> Vec<(&'static str, &[Real])> {
     let mut v: Vec<(&str, &[Real])> = GRID_FIELDS
         .iter()
         .zip(&f.fields)
         .enumerate()
-        .filter(|(i, _)| written(*i, turbulence))
+        .filter(|(i, _)| w.has(*i))
         .map(|(_, ((n, ..), x))| (*n, x.as_slice()))
         .collect();
     v.push(("coverage", &f.coverage));
@@ -1162,9 +1196,25 @@ pub fn frame_fields(f: &GridFrame, turbulence: bool) -> Vec<(&'static str, &[Rea
 /// Indices of k, ε and ν_T in [`GRID_FIELDS`].
 pub const TURBULENCE_FIELDS: [usize; 3] = [7, 8, 9];
 
-/// Whether grid field `i` is written: the k-ε fields only where the particles carry them.
-pub fn written(i: usize, turbulence: bool) -> bool {
-    turbulence || !TURBULENCE_FIELDS.contains(&i)
+/// Which of the [`GRID_FIELDS`] a grid file holds (the coverage always).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Written(u16);
+
+impl Written {
+    /// A run's grid files: every field, the k-ε ones only where the particles carry them.
+    pub fn run(turbulence: bool) -> Self {
+        Self::of((0..NGF).filter(|i| turbulence || !TURBULENCE_FIELDS.contains(i)))
+    }
+
+    /// Exactly the fields `fields` (indices into [`GRID_FIELDS`]).
+    pub fn of(fields: impl IntoIterator<Item = usize>) -> Self {
+        Written(fields.into_iter().fold(0, |m, i| m | (1 << i)))
+    }
+
+    /// Whether field `i` is written.
+    pub fn has(self, i: usize) -> bool {
+        self.0 & (1 << i) != 0
+    }
 }
 
 /// The main surface of `lines` analysed along s with the `[analysis.surface]` settings

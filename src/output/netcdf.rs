@@ -7,6 +7,9 @@ pub use super::cf::{AxisLabels, FileMeta, RunCoord, TIME_UNITS};
 use crate::real::Real;
 use std::path::{Path, PathBuf};
 
+/// zlib level of a run's chunked variables (with shuffle).
+pub const DEFLATE_DEFAULT: u8 = 4;
+
 /// A NetCDF file being written.
 pub struct NcFile {
     file: Option<netcdf::FileMut>,
@@ -14,6 +17,8 @@ pub struct NcFile {
     path: PathBuf,
     /// Chunked (field) variables stored as f32; see [`NcFile::single_precision`].
     f32_fields: bool,
+    /// zlib level of the chunked variables defined from now on (0: none).
+    deflate: u8,
     /// Names of the run's scalar coordinates, listed in every data variable's `coordinates`.
     run_coords: String,
 }
@@ -109,6 +114,7 @@ impl NcFile {
             tmp,
             path: path.to_path_buf(),
             f32_fields: false,
+            deflate: DEFLATE_DEFAULT,
             run_coords: String::new(),
         })
     }
@@ -132,6 +138,7 @@ impl NcFile {
             tmp,
             path: path.to_path_buf(),
             f32_fields: false,
+            deflate: DEFLATE_DEFAULT,
             run_coords: String::new(),
         })
     }
@@ -310,8 +317,14 @@ impl NcFile {
         self.f32_fields = true;
     }
 
+    /// The zlib level (0–9, 0: none) of the chunked variables defined from now on; the
+    /// default is [`DEFLATE_DEFAULT`].
+    pub fn deflate(&mut self, level: u8) {
+        self.deflate = level.min(9);
+    }
+
     /// An f64 variable with NaN fill (f32 after [`NcFile::single_precision`] when chunked);
-    /// `chunk` = chunk shape (zlib level 4 with shuffle).
+    /// `chunk` = chunk shape (zlib at [`NcFile::deflate`]'s level, with shuffle).
     pub fn var(
         &mut self,
         name: &str,
@@ -340,6 +353,7 @@ impl NcFile {
         let tmp = self.tmp.clone();
         let e = |x| err(&tmp, name, x);
         let single = self.f32_fields && chunk.is_some();
+        let deflate = self.deflate;
         let mut v = if single {
             self.f().add_variable::<f32>(name, dims).map_err(e)?
         } else {
@@ -347,7 +361,10 @@ impl NcFile {
         };
         if let Some(c) = chunk {
             v.set_chunking(c).map_err(|x| err(&tmp, name, x))?;
-            v.set_compression(4, true).map_err(|x| err(&tmp, name, x))?;
+            if deflate > 0 {
+                v.set_compression(deflate.into(), true)
+                    .map_err(|x| err(&tmp, name, x))?;
+            }
         }
         if fill {
             if single {

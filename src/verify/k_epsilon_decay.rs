@@ -79,11 +79,13 @@ fn line_residual(t: &[Real], y: &[Real]) -> Real {
 
 /// The exponent n fitted without assuming t0: k^(−1/n) is linear in t exactly when n is
 /// right; golden-section search on the straight-line residual over n ∈ [0.5, 2]. NaN when a
-/// sample is not finite (the search would otherwise end at a bound and report it).
+/// sample is not finite or there are fewer than three (a line through two points fits any
+/// n; the search would otherwise end at a bound and report it).
 pub fn fit_exponent(history: &[(Real, Real)]) -> Real {
-    if history
-        .iter()
-        .any(|p| !(p.0.is_finite() && p.1.is_finite()))
+    if history.len() < 3
+        || history
+            .iter()
+            .any(|p| !(p.0.is_finite() && p.1.is_finite()))
     {
         return Real::NAN;
     }
@@ -199,6 +201,7 @@ mod tests {
             })
             .collect();
         assert!((fit_exponent(&h) - n).abs() < 1e-6);
+        assert!(fit_exponent(&h[..2]).is_nan() && fit_exponent(&[]).is_nan());
         h[50].1 = Real::NAN;
         assert!(fit_exponent(&h).is_nan());
     }

@@ -564,4 +564,62 @@ mod tests {
         }
         assert!(Metric::gated("X", &v(0.5), None, Some(1.0), "").pass);
     }
+
+    /// No check in any case file is decorative at the gate: each has a bound, and a record
+    /// just outside it, a NaN, an empty series (−∞ or +∞ from a [`worst`] fold) and a
+    /// missing value each fail it, in the run the check gates; a value within passes.
+    #[test]
+    fn every_case_check_fails_a_value_outside_its_bounds() {
+        let mut checks = 0;
+        for def in CASES {
+            let spec = CaseSpec::parse(def.name, def.spec);
+            let finest = spec.tiers.full.iter().copied().fold(Real::MIN, Real::max);
+            for c in &spec.check {
+                let what = format!("{} {} `{}`", def.name, c.id, c.metric);
+                assert!(c.min.is_some() || c.max.is_some(), "{what}: no bound");
+                let resolution = match (c.at, c.resolution) {
+                    (_, Some(r)) => r,
+                    (At::Finest, None) => finest,
+                    _ => spec.tiers.full.first().copied().unwrap_or(1.0),
+                };
+                let gated = |value: Option<Real>| {
+                    let mut run = CaseRun::new(resolution, "test");
+                    if let Some(x) = value {
+                        run.values.push(Value {
+                            key: c.metric.clone(),
+                            value: x,
+                            unit: String::new(),
+                        });
+                    }
+                    let single = CaseSpec {
+                        check: vec![c.clone()],
+                        trend: Vec::new(),
+                        ..spec.clone()
+                    };
+                    let m = gate(&single, &run, false);
+                    assert!(m.len() <= 1, "{what}: one check, one metric");
+                    m.first().map(|m| m.pass)
+                };
+                let step = |b: Real| 1e-6 * b.abs().max(1.0);
+                let mut outside = vec![Real::NAN, Real::NEG_INFINITY, Real::INFINITY];
+                outside.extend(c.min.map(|lo| lo - step(lo)));
+                outside.extend(c.max.map(|hi| hi + step(hi)));
+                for x in outside {
+                    assert_eq!(gated(Some(x)), Some(false), "{what}: {x} passes");
+                }
+                if !c.optional {
+                    assert_eq!(gated(None), Some(false), "{what}: a missing value passes");
+                }
+                let inside = match (c.min, c.max) {
+                    (Some(lo), Some(hi)) => 0.5 * (lo + hi),
+                    (Some(lo), None) => lo,
+                    (None, Some(hi)) => hi,
+                    (None, None) => unreachable!(),
+                };
+                assert_eq!(gated(Some(inside)), Some(true), "{what}: {inside} fails");
+                checks += 1;
+            }
+        }
+        assert!(checks > 50, "{checks} checks found");
+    }
 }

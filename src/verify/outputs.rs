@@ -234,3 +234,69 @@ fn same_nc(a: &Path, b: &Path) -> Result<(), String> {
 fn same_nc(a: &Path, b: &Path) -> Result<(), String> {
     same_bytes(a, b)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two directories of one run's kinds of file: a run summary, a text file and (with the
+    /// format's reader) a NetCDF file with an attribute and a variable.
+    fn tree(d: &Path, wall: f64, text: &str, attr: &str, value: f64) {
+        std::fs::create_dir_all(d.join("analysis")).unwrap();
+        let run = serde_json::json!({"wall_seconds": wall, "end": 2.0});
+        std::fs::write(d.join("run.json"), run.to_string()).unwrap();
+        std::fs::write(d.join("analysis/notes.txt"), text).unwrap();
+        #[cfg(feature = "netcdf")]
+        {
+            let mut f = netcdf::create(d.join("analysis/g.nc")).unwrap();
+            f.add_attribute("title", attr).unwrap();
+            f.add_dimension("x", 2).unwrap();
+            let mut v = f.add_variable::<f64>("u", &["x"]).unwrap();
+            v.put_values(&[1.0, value], ..).unwrap();
+        }
+        #[cfg(not(feature = "netcdf"))]
+        std::fs::write(d.join("analysis/g.nc"), format!("{attr}{value}")).unwrap();
+    }
+
+    /// The comparison finds each kind of difference it claims to (a planted one of each), and
+    /// none where the runs differ only in wall time.
+    #[test]
+    fn test_differences_finds_each_planted_difference() {
+        let t = tempfile::tempdir().unwrap();
+        let (a, b) = (t.path().join("a"), t.path().join("b"));
+        tree(&a, 1.0, "same", "t", 0.0);
+        tree(&b, 9.0, "same", "t", 0.0);
+        assert!(differences(&a, &b).is_empty(), "{:?}", differences(&a, &b));
+        let planted = |edit: &dyn Fn(&Path), needle: &str| {
+            let c = t.path().join(format!("c{}", needle.len()));
+            tree(&c, 1.0, "same", "t", 0.0);
+            edit(&c);
+            let d = differences(&a, &c);
+            assert!(d.iter().any(|l| l.contains(needle)), "{needle}: {d:?}");
+            std::fs::remove_dir_all(&c).unwrap();
+        };
+        planted(
+            &|c| std::fs::write(c.join("extra.txt"), "x").unwrap(),
+            "only in",
+        );
+        planted(
+            &|c| std::fs::remove_file(c.join("analysis/notes.txt")).unwrap(),
+            "notes.txt: only in",
+        );
+        planted(
+            &|c| std::fs::write(c.join("analysis/notes.txt"), "Same").unwrap(),
+            "notes.txt: differs",
+        );
+        planted(
+            &|c| {
+                let run = serde_json::json!({"wall_seconds": 1.0, "end": 2.5});
+                std::fs::write(c.join("run.json"), run.to_string()).unwrap()
+            },
+            "run.json: differs",
+        );
+        // −0 against +0: equal under `==`, a different bit pattern.
+        planted(&|c| tree(c, 1.0, "same", "t", -0.0), "g.nc");
+        planted(&|c| tree(c, 1.0, "same", "other title", 0.0), "g.nc");
+        assert!(!differences(&a, &t.path().join("missing")).is_empty());
+    }
+}

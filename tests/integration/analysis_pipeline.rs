@@ -251,7 +251,7 @@ fn vtu_reader_reads_particle_frames() {
 fn k_and_epsilon_reach_the_grid_when_present() {
     use sphflume::analysis::grid::Grid;
     use sphflume::analysis::interp::{Backend, Interpolator, Method, Settings};
-    use sphflume::analysis::pipeline::{cloud_fields, grid_frame, GRID_FIELDS};
+    use sphflume::analysis::pipeline::{cloud_fields, grid_frame, Written, GRID_FIELDS};
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("ke.csv");
     let mut text = String::from("x;z;u;w;k;eps\n");
@@ -278,7 +278,7 @@ fn k_and_epsilon_reach_the_grid_when_present() {
     };
     let it = Interpolator::new(set, &c.pos, &c.vol, None, &fields, false);
     let g = Grid::new("g", [0.2, 0.8], [0.2, 0.8], 0.05, 0.05);
-    let f = grid_frame(&it, &g, &slots, Backend::Auto);
+    let f = grid_frame(&it, &g, &slots, Backend::Auto, Written::run(true));
     let k_slot = GRID_FIELDS.iter().position(|x| x.0 == "k").unwrap();
     let e_slot = GRID_FIELDS.iter().position(|x| x.0 == "eps").unwrap();
     assert!(f.fields[k_slot].iter().all(|v| (v - 0.02).abs() < 1e-12));
