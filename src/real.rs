@@ -10,6 +10,22 @@ pub type Vec2 = [Real; 2];
 /// A 2×2 matrix, row-major: `m[row][col]`.
 pub type Mat2 = [[Real; 2]; 2];
 
+/// The larger of a and b, NaN if either is (`f64::max` drops a NaN, so a fold with it
+/// reads a NaN series as its other values).
+#[inline(always)]
+pub fn max_or_nan(a: Real, b: Real) -> Real {
+    if a.is_nan() || b.is_nan() {
+        Real::NAN
+    } else {
+        a.max(b)
+    }
+}
+/// The smaller of a and b, NaN if either is.
+#[inline(always)]
+pub fn min_or_nan(a: Real, b: Real) -> Real {
+    -max_or_nan(-a, -b)
+}
+
 /// a + b
 #[inline(always)]
 pub fn add(a: Vec2, b: Vec2) -> Vec2 {

@@ -30,6 +30,8 @@ PFREQ=$("$PY" -c "print(max(1, round(0.01/(0.125*1.3*$DX/$C0))))")
 echo "dx=$DX tf=$TF c0=$C0 pfreq=$PFREQ"
 cargo build --release --quiet --manifest-path "$TOP/Cargo.toml"
 BIN="$TOP/target/release/sphflume"
+# The dam break's own scene (without one, `run` runs the embedded flume quick start).
+SCENE="$TOP/pipelines/dam_break.toml"
 for T in 2 1; do
   cd "$WORK"
   S=$(date +%s.%N)
@@ -38,7 +40,7 @@ for T in 2 1; do
   E=$(date +%s.%N)
   echo "pysph threads=$T wall=$(echo "$E - $S" | bc) s"
   S=$(date +%s.%N)
-  "$BIN" -q --threads "$T" run --out "$WORK/sph_$T" --set fluid.spacing="$DX" --set fluid.sound_speed=62.65 \
+  "$BIN" -q --threads "$T" run "$SCENE" --out "$WORK/sph_$T" --set fluid.spacing="$DX" --set fluid.sound_speed=62.65 \
       --set time.end="$TF" --set output.hdf5=false --set output.vtk=false \
       --set output.diagnostics_every_step=true "$@" 2> "$WORK/sph_$T.log" || echo "sphflume exit $?"
   E=$(date +%s.%N)
@@ -49,7 +51,7 @@ for T in 2 1; do
 done
 # Fronts: PySPH from its output files, sphflume from a separate (untimed) run with HDF5 frames
 # every 0.01 s; sphflume runs are deterministic, so the front is that of the timed run.
-"$BIN" -q run --out "$WORK/sph_front" --set fluid.spacing="$DX" --set fluid.sound_speed=62.65 \
+"$BIN" -q run "$SCENE" --out "$WORK/sph_front" --set fluid.spacing="$DX" --set fluid.sound_speed=62.65 \
     --set time.end="$TF" --set output.vtk=false --set output.interval=0.01 "$@" 2> /dev/null
 REF="$TOP/verification/dam_break/reference/martin_moyce_1952_table2_front_n2eq2_a2.25in.csv"
 "$PY" "$HERE/front_error.py" pysph "$WORK/pysph_out_2" "$REF" "$DX"

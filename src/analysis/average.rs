@@ -312,7 +312,7 @@ impl<'de, S: Store> Deserialize<'de> for Welford<S> {
 /// A bin accumulates a chosen subset of the caller's fields (`fields`, indices into the
 /// field list [`PhaseAverage::add`] is given), in f32, with the rms of the first
 /// `m2_fields` of them: the phase files need U, V, p, ω, the coverage and the rms of U and V,
-/// and 40 bins of every field on two grids were most of a run's memory.
+/// and 40 bins of every field on two grids would be most of a run's memory.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseAverage {
     /// Period T (s).

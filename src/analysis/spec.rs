@@ -82,7 +82,7 @@ pub struct AnalysisSpec {
     /// Also write the instantaneous grid fields and the phase means as VTK image series
     /// (`vti_<grid>/`, `grid_<grid>.pvd`, `vti_phase_<grid>/`, `phase_<grid>.pvd`) beside
     /// their NetCDF. Default false: the series repeat the NetCDF (which ParaView's NetCDF
-    /// CF reader opens) and were two thirds of a flume run's output; the time means are
+    /// CF reader opens) and would be two thirds of a flume run's output; the time means are
     /// always written as `.vti`.
     #[serde(default)]
     pub vtk_series: bool,

@@ -17,7 +17,7 @@ use crate::particles::FluidParticles;
 use crate::physics::diffusion::{DensityTerm, NoDiffusion};
 use crate::physics::viscosity::{Eddy, Inviscid, ViscosityModel};
 use crate::physics::PhysicsSet;
-use crate::real::{add, dot, norm, scale, sub, Real, Vec2};
+use crate::real::{add, dot, max_or_nan, min_or_nan, norm, scale, sub, Real, Vec2};
 use crate::scene::{geometry, Integrator, Resolved};
 use crate::with_kernel;
 use rayon::prelude::*;
@@ -763,9 +763,10 @@ impl Simulation {
             m += mi;
             ke += 0.5 * mi * dot(v, v);
             pe -= mi * dot(g, x);
-            vmax = Real::max(vmax, dot(v, v));
-            rmin = rmin.min(f.rho[i]);
-            rmax = rmax.max(f.rho[i]);
+            // NaN-keeping folds: a NaN state must not read as a bounded one.
+            vmax = max_or_nan(vmax, dot(v, v));
+            rmin = min_or_nan(rmin, f.rho[i]);
+            rmax = max_or_nan(rmax, f.rho[i]);
         }
         let rho0 = self.set.eos.rho0;
         Diagnostics {

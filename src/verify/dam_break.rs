@@ -14,6 +14,8 @@ pub struct DamBreakTracker {
     pub history: Vec<(Real, Real, Real)>,
     /// Largest |v|/c seen, and the largest before the front reaches Z = 3.9.
     pub max_mach: [Real; 2],
+    /// |g| of the run (m/s²), which scales the references' time.
+    pub g: Real,
 }
 
 impl DamBreakTracker {
@@ -23,16 +25,18 @@ impl DamBreakTracker {
             a,
             history: Vec::new(),
             max_mach: [super::EMPTY; 2],
+            g: Real::NAN,
         }
     }
 
     fn record(&mut self, sim: &Simulation) {
         let s = sim.resolved.scene.fluid.spacing;
-        let (mut front, mut height) = (Real::MIN, 0.0);
+        self.g = crate::real::norm(sim.set.gravity);
+        let (mut front, mut height) = (super::EMPTY, 0.0);
         for p in &sim.fluid.pos {
-            front = front.max(p[0]);
+            front = super::worst(front, p[0]);
             if p[0] < s {
-                height = Real::max(height, p[1]);
+                height = super::worst(height, p[1]);
             }
         }
         // A particle stands for a cell of side Σ: the fluid edge is Σ/2 beyond its centre.
@@ -114,7 +118,7 @@ fn best_shift(sim_tz: &[(Real, Real)], pts: &[(Real, Real)]) -> (Real, Real, Rea
 impl DamBreakTracker {
     /// Errors against the references.
     pub fn errors(&self) -> DamBreakErrors {
-        let g = 9.81;
+        let g = self.g;
         let ts = (2.0 * g / self.a).sqrt();
         let tau_s = (g / self.a).sqrt();
         let front: Vec<(Real, Real)> = self.history.iter().map(|&(t, z, _)| (t * ts, z)).collect();
@@ -364,7 +368,7 @@ pub fn column(
     let errors = tracker.errors();
     let mut out = CaseRun::new(n, format!("a/Σ = {n}")).with_sim(&s);
     errors.values(&mut out);
-    let ts = (2.0 * 9.81f64).sqrt();
+    let ts = (2.0 * tracker.g / tracker.a).sqrt();
     let front = tracker
         .history
         .iter()

@@ -1,6 +1,7 @@
 //! Hard cases for numerical stability: each run ends either stable or stopped by the guard
 //! with a diagnosis, and says which; a stable run is checked for containment (by position,
-//! from the scene's walls), energy (closed tanks) and a bounded surf-zone ν_T (k-ε flume). The XSPH coefficient sweep, a very
+//! from the scene's walls), energy (closed tanks), its density spread against its speed, the
+//! end time reached and a bounded surf-zone ν_T (k-ε flume). The XSPH coefficient sweep, a very
 //! coarse dam break, the dam break through its second impact, a 100-period standing wave
 //! and the plunging breaker with k-ε at Σ = 0.04 m.
 use super::{case_file, CaseDef, CaseRun, Ctx};
@@ -71,7 +72,7 @@ fn runs() -> Vec<(String, &'static str, &'static str, Vec<String>, bool)> {
             "pipelines/quickstart.toml",
             FLUME,
             vec![],
-            false,
+            true,
         ),
         (
             "plunging breaker with k-ε, Σ = 0.04 m, XSPH φ = 0.005, 30 s".into(),
@@ -98,6 +99,11 @@ struct Watch {
     gain: Real,
     /// Most particles outside the walls in any step.
     outside: usize,
+    /// Largest |ρ/ρ0 − 1| at t = 0 (the hydrostatic compression of the start).
+    spread0: Option<Real>,
+    /// Largest |ρ/ρ0 − 1| and largest Mach number over the steps.
+    spread: Real,
+    mach: Real,
 }
 
 impl Watch {
@@ -119,6 +125,9 @@ impl Watch {
             e0: None,
             gain: super::EMPTY,
             outside: 0,
+            spread0: None,
+            spread: super::EMPTY,
+            mach: super::EMPTY,
         }
     }
 
@@ -136,6 +145,14 @@ impl Watch {
             .map(|z| z - self.tol)
     }
 
+    /// The largest density deviation over the run against what a weakly compressible flow
+    /// of the run's largest Mach number M can add to the start's hydrostatic compression:
+    /// an impact at speed u compresses by at most ρ0 u/c (the water-hammer relation
+    /// δp = ρ0 c u of linear acoustics), so |ρ/ρ0 − 1| ≤ (start's) + M.
+    fn density_ratio(&self) -> Real {
+        self.spread / (self.spread0.unwrap_or(Real::NAN) + self.mach)
+    }
+
     fn record(&mut self, sim: &Simulation) {
         let d = sim.diagnostics();
         let e = d.kinetic + d.potential;
@@ -151,6 +168,10 @@ impl Watch {
             [e, el]
         });
         self.gain = super::worst(self.gain, e - e0[0]);
+        let spread = super::worst(-d.rho_range[0], d.rho_range[1]);
+        self.spread0.get_or_insert(spread);
+        self.spread = super::worst(self.spread, spread);
+        self.mach = super::worst(self.mach, d.max_mach);
         let [x0, x1] = self.x_range;
         let outside = sim
             .fluid
@@ -245,6 +266,17 @@ fn run(index: Real, ctx: &Ctx) -> CaseRun {
                     "ratio",
                 );
             }
+            out.push(
+                "density deviation / (start's + largest Mach number) (worst step)",
+                watch.density_ratio(),
+                "ratio",
+            );
+            // A run the step limit cut short is not a stable run to its end.
+            out.push(
+                "simulated time reached / scene end",
+                s.sim.t / s.sim.resolved.scene.time.end,
+                "ratio",
+            );
             if s.sim.fluid.turb.is_some() {
                 out.push(
                     "mean ν_T over 13–15 m at the end",
@@ -291,6 +323,15 @@ mod tests {
         // A NaN velocity makes the gain NaN (a failed check), not a pass.
         let w = watched(|s| s.fluid.vel[0] = [Real::NAN, 0.0]);
         assert!(w.gain.is_nan());
+        // Density: at rest the ratio is the start's own (1 at most); one particle compressed
+        // by 5 % with the fluid at rest is far beyond what Mach ≈ 0 allows, and a NaN
+        // density reads NaN.
+        let w = watched(|_| {});
+        assert!(w.density_ratio() <= 1.0, "{}", w.density_ratio());
+        let w = watched(|s| s.fluid.rho[0] *= 1.05);
+        assert!(w.density_ratio() > 1.0, "{}", w.density_ratio());
+        let w = watched(|s| s.fluid.rho[0] = Real::NAN);
+        assert!(w.density_ratio().is_nan());
     }
 
     #[test]
@@ -326,6 +367,13 @@ mod tests {
         sim.fluid.turb = None;
         run.push(key, band_nut(&sim, [13.0, 15.0]), "m²/s");
         assert!(!gated(&run, key).pass);
+        // A run cut short by the step limit fails; one that reached its end passes.
+        let key = "simulated time reached / scene end";
+        for (reached, pass) in [(1.0, true), (1.0 - 1e-3, false), (Real::NAN, false)] {
+            let mut run = CaseRun::new(1.0, "synthetic");
+            run.push(key, reached, "ratio");
+            assert_eq!(gated(&run, key).pass, pass, "{reached}");
+        }
         // A stop whose message is the guard's diagnosis passes; any other stop fails.
         let guard = crate::solver::SolverError::Unphysical {
             step: 7,

@@ -56,13 +56,7 @@ use every_step_sink;
 
 /// The larger of `acc` and `v`, NaN if either is NaN: `Real::max` drops a NaN, so a NaN
 /// record would read as the other value and could pass a bound. Seed folds with [`EMPTY`].
-pub fn worst(acc: Real, v: Real) -> Real {
-    if acc.is_nan() || v.is_nan() {
-        Real::NAN
-    } else {
-        acc.max(v)
-    }
-}
+pub use crate::real::max_or_nan as worst;
 
 /// Seed of a [`worst`] fold: an empty series stays −∞, which no check accepts (a check
 /// passes only finite values).
@@ -304,6 +298,19 @@ impl Ctx<'_> {
         self.simulate_prepared(name, text, case_sets, &|_| {}, sinks)
     }
 
+    /// The scene a [`Ctx::simulate`] with these overrides runs: where a case's theory takes
+    /// a constant of the scene (ν, g, c0, h), it reads it here, so that a user's `--set`
+    /// moves the theory with the run.
+    pub fn resolve(&self, name: &str, text: &str, case_sets: &[String]) -> scene::Resolved {
+        let mut sets = case_sets.to_vec();
+        sets.extend_from_slice(self.sets);
+        if self.smoke {
+            sets.push("time.max_steps=1".into());
+        }
+        scene::from_str(name, text, &sets)
+            .expect("embedded scenes are valid and overrides were checked by the caller")
+    }
+
     /// [`Ctx::simulate`] with the initial state set by `prepare` before the first step.
     pub fn simulate_prepared(
         &self,
@@ -313,13 +320,7 @@ impl Ctx<'_> {
         prepare: &dyn Fn(&mut Simulation),
         sinks: &mut [&mut dyn FrameSink],
     ) -> Sim {
-        let mut sets = case_sets.to_vec();
-        sets.extend_from_slice(self.sets);
-        if self.smoke {
-            sets.push("time.max_steps=1".into());
-        }
-        let resolved = scene::from_str(name, text, &sets)
-            .expect("embedded scenes are valid and overrides were checked by the caller");
+        let resolved = self.resolve(name, text, case_sets);
         let mut sim = Simulation::new(&resolved);
         prepare(&mut sim);
         let t0 = Instant::now();

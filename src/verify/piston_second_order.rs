@@ -4,7 +4,7 @@
 //! along the flume between a_bound − a_free and a_bound + a_free. Madsen's X₂ sin(2ωt) on the
 //! paddle cancels the free wave, leaving a₂(x) ≈ a_bound. Both runs, against second-order
 //! theory (`crate::boundary::wavemaker`).
-use super::piston_waves::SurfaceGauges;
+use super::piston_waves::{PistonWave, SurfaceGauges};
 use super::{case_file, CaseDef, CaseRun, Ctx, Figure};
 use crate::analysis::waves::harmonic_amplitude;
 use crate::boundary::wavemaker::{
@@ -23,15 +23,12 @@ pub const CASE: CaseDef = CaseDef {
     run,
 };
 
-/// The scene's wave: H, T, d (m, s, m) and g.
-const WAVE: (Real, Real, Real, Real) = (0.06, 2.5, 0.5, 9.81);
 /// Analysis window (s): eight whole periods after the free harmonic (group velocity
 /// 1.15 m/s) has passed the last gauge.
 const WINDOW: (Real, Real) = (20.0, 40.0);
 
 /// a₁, a₂, a₃ (m) at each gauge over the window.
-fn harmonics(g: &SurfaceGauges) -> Vec<[Real; 3]> {
-    let period = WAVE.1;
+fn harmonics(g: &SurfaceGauges, period: Real) -> Vec<[Real; 3]> {
     g.eta
         .iter()
         .map(|eta| [1, 2, 3].map(|n| harmonic_amplitude(&g.t, eta, period, n, WINDOW.0, WINDOW.1)))
@@ -51,7 +48,14 @@ fn stats(v: impl Iterator<Item = Real> + Clone) -> (Real, Real) {
 }
 
 fn run(n: Real, ctx: &Ctx) -> CaseRun {
-    let (height, period, depth, g) = WAVE;
+    // The wave of the scene as run (a `--set` moves the theory with it).
+    const NAME: &str = "verification/piston_second_order/scene.toml";
+    let PistonWave {
+        height,
+        period,
+        depth,
+        g,
+    } = PistonWave::of(&ctx.resolve(NAME, SCENE, &[]));
     let xs: Vec<Real> = (2..=27).map(|i| 0.5 * i as Real).collect();
     let bound = stokes_bound_second_harmonic(height, period, depth, g);
     let free = free_second_harmonic(height, period, depth, g);
@@ -64,17 +68,12 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
             format!("fluid.spacing={}", depth / n),
             format!("walls.0.motion.second_order={second_order}"),
         ];
-        let s = ctx.simulate(
-            "verification/piston_second_order/scene.toml",
-            SCENE,
-            &sets,
-            &mut [&mut gauges],
-        );
+        let s = ctx.simulate(NAME, SCENE, &sets, &mut [&mut gauges]);
         if r == 0 {
             out.particles = s.sim.fluid.len();
         }
         out.add_run(&s);
-        let h = harmonics(&gauges);
+        let h = harmonics(&gauges, period);
         let name = if second_order {
             "second-order"
         } else {

@@ -124,9 +124,56 @@ fn up_crossings(t: &[Real], eta: &[Real], t0: Real) -> Vec<Real> {
     out
 }
 
+/// The wave the scene's piston makes (H, T, d at the paddle) and |g|: the theory's constants,
+/// read from the scene as run so that a `--set` moves the theory with it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct PistonWave {
+    /// Wave height H (m).
+    pub height: Real,
+    /// Period T (s).
+    pub period: Real,
+    /// Still depth at the paddle d (m).
+    pub depth: Real,
+    /// |g| (m/s²).
+    pub g: Real,
+}
+
+impl PistonWave {
+    pub(super) fn of(r: &crate::scene::Resolved) -> Self {
+        let (height, period, depth) = r
+            .scene
+            .walls
+            .iter()
+            .find_map(|w| match w.motion {
+                Some(crate::scene::schema::Motion::Piston {
+                    wave_height,
+                    period,
+                    depth,
+                    ..
+                }) => Some((wave_height, period, depth)),
+                _ => None,
+            })
+            .expect("the piston-wave scene has its piston");
+        Self {
+            height,
+            period,
+            depth,
+            g: crate::real::norm(r.scene.fluid.gravity),
+        }
+    }
+}
+
 /// One flume run at d/Σ = `n` with `extra` settings: its gauges and the solver record.
-fn gauge_run(n: Real, extra: &[String], ctx: &Ctx) -> (SurfaceGauges, super::Sim, Vec<Real>) {
-    let (period, depth, g) = (2.0, 0.8, 9.81);
+fn gauge_run(
+    n: Real,
+    extra: &[String],
+    ctx: &Ctx,
+) -> (SurfaceGauges, super::Sim, Vec<Real>, PistonWave) {
+    const NAME: &str = "verification/piston_waves/scene.toml";
+    let wave = PistonWave::of(&ctx.resolve(NAME, SCENE, extra));
+    let PistonWave {
+        period, depth, g, ..
+    } = wave;
     let l_lin = 2.0 * PI / wavenumber(period, depth, g);
     let xs: Vec<Real> = vec![
         l_lin,
@@ -139,19 +186,23 @@ fn gauge_run(n: Real, extra: &[String], ctx: &Ctx) -> (SurfaceGauges, super::Sim
     let mut gauges = SurfaceGauges::new(xs.clone(), 0.02);
     let mut sets = vec![format!("fluid.spacing={}", depth / n)];
     sets.extend_from_slice(extra);
-    let s = ctx.simulate(
-        "verification/piston_waves/scene.toml",
-        SCENE,
-        &sets,
-        &mut [&mut gauges],
-    );
-    (gauges, s, xs)
+    let s = ctx.simulate(NAME, SCENE, &sets, &mut [&mut gauges]);
+    (gauges, s, xs, wave)
 }
 
 /// Zero-up-crossing H and T errors per gauge: (label, H error, T error); NaN where a gauge
 /// saw too few waves.
-fn height_errors(gauges: &SurfaceGauges, xs: &[Real]) -> Vec<(String, Real, Real)> {
-    let (height, period, depth, g) = (0.10, 2.0, 0.8, 9.81);
+fn height_errors(
+    gauges: &SurfaceGauges,
+    xs: &[Real],
+    wave: PistonWave,
+) -> Vec<(String, Real, Real)> {
+    let PistonWave {
+        height,
+        period,
+        depth,
+        g,
+    } = wave;
     let l_lin = 2.0 * PI / wavenumber(period, depth, g);
     let cg = group_velocity(period, depth, g);
     let t_end = gauges.t.last().copied().unwrap_or(0.0);
@@ -193,12 +244,14 @@ fn worst(v: impl Iterator<Item = Real>) -> Real {
 }
 
 fn run(n: Real, ctx: &Ctx) -> CaseRun {
-    let (period, depth, g) = (2.0, 0.8, 9.81);
+    let (gauges, s, xs, wave) = gauge_run(n, &[], ctx);
+    let PistonWave {
+        period, depth, g, ..
+    } = wave;
     let l_lin = 2.0 * PI / wavenumber(period, depth, g);
     let cg = group_velocity(period, depth, g);
-    let (gauges, s, xs) = gauge_run(n, &[], ctx);
     let mut out = CaseRun::new(n, format!("d/Σ = {n} (Σ = {} m)", depth / n)).with_sim(&s);
-    let errors = height_errors(&gauges, &xs);
+    let errors = height_errors(&gauges, &xs, wave);
     for (label, eh, et) in &errors {
         out.push(&format!("H error at x = {label}"), *eh, "relative");
         out.push(&format!("T error at x = {label}"), *et, "relative");
@@ -264,12 +317,12 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     });
     // The paper's h/Σ = 1.5, reported: with XSPH it loses about 2.5 % of H per wavelength at
     // d/Σ = 10 and 20 (docs/notes.md, "Wave decay"), which h/Σ = 2 does not.
-    let (gauges, s, xs) = gauge_run(n, &["physics.hdx=1.5".to_string()], ctx);
+    let (gauges, s, xs, wave) = gauge_run(n, &["physics.hdx=1.5".to_string()], ctx);
     out.add_run(&s);
     push_worst(
         &mut out,
         "h/Σ = 1.5 (the paper's): ",
-        &height_errors(&gauges, &xs),
+        &height_errors(&gauges, &xs, wave),
     );
     out
 }

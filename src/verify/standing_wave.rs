@@ -114,9 +114,67 @@ pub fn fit(history: &[(Real, Real, Real)]) -> ModeFit {
     }
 }
 
-/// What one standing-wave run gives: the run record, the fit, the (t, mean u, centroid)
-/// history, the linear period and the wavenumber.
-pub type ModeRun = (CaseRun, ModeFit, Vec<(Real, Real, Real)>, Real, Real);
+/// What one standing-wave run gives.
+pub struct ModeRun {
+    /// The run record.
+    pub out: CaseRun,
+    /// The fit of its mode amplitude.
+    pub fit: ModeFit,
+    /// (t, mean u, centroid) history.
+    pub history: Vec<(Real, Real, Real)>,
+    /// The wave of the scene as run (`--set` included).
+    pub wave: Wave,
+}
+
+/// The linear wave of a resolved standing-wave scene: the theory's constants, read from the
+/// scene so that a `--set` moves the theory with the run.
+#[derive(Debug, Clone, Copy)]
+pub struct Wave {
+    /// Tank length ℓ (m).
+    pub length: Real,
+    /// Still depth d (m).
+    pub depth: Real,
+    /// Amplitude A (m).
+    pub amp: Real,
+    /// Wavenumber k (1/m).
+    pub k: Real,
+    /// Linear period T (s).
+    pub t_lin: Real,
+    /// Kinematic viscosity ν (m²/s).
+    pub nu: Real,
+    /// Smoothing length h (m).
+    pub h: Real,
+    /// Sound speed c0 (m/s).
+    pub c0: Real,
+}
+
+impl Wave {
+    fn of(r: &crate::scene::Resolved) -> Self {
+        let f = &r.scene.fluid;
+        let Some(crate::scene::initial::InitialField::StandingWave {
+            amplitude,
+            length,
+            mode,
+            depth,
+            ..
+        }) = f.initial
+        else {
+            panic!("the standing-wave scene starts from its standing wave");
+        };
+        let g = crate::real::norm(f.gravity);
+        let (k, omega) = standing_wave_k_omega(length, mode, depth, g);
+        Self {
+            length,
+            depth,
+            amp: amplitude,
+            k,
+            t_lin: 2.0 * std::f64::consts::PI / omega,
+            nu: f.kinematic_viscosity,
+            h: r.scene.physics.hdx * f.spacing,
+            c0: f.sound_speed,
+        }
+    }
+}
 
 /// Monaghan's artificial viscosity in a standing-wave run: α, and whether it acts on
 /// approaching pairs only (his form) or on every pair.
@@ -137,13 +195,11 @@ pub fn run_one(
     artificial: Option<ArtificialRun>,
     ctx: &Ctx,
 ) -> ModeRun {
-    let (length, depth, g) = (1.0, 0.5, 9.81);
-    let (k, omega) = standing_wave_k_omega(length, 1, depth, g);
-    let t_lin = 2.0 * std::f64::consts::PI / omega;
+    const NAME: &str = "verification/standing_wave/scene.toml";
+    let length = Wave::of(&ctx.resolve(NAME, SCENE, &[])).length;
     let mut sets = vec![
         format!("fluid.spacing={}", 2.0 * length / ppw),
         format!("fluid.kinematic_viscosity={nu}"),
-        format!("time.end={}", periods * t_lin),
     ];
     if let Some(a) = artificial {
         sets.push(format!(
@@ -151,20 +207,20 @@ pub fn run_one(
             a.alpha, a.approaching_only
         ));
     }
+    let t_lin = Wave::of(&ctx.resolve(NAME, SCENE, &sets)).t_lin;
+    sets.push(format!("time.end={}", periods * t_lin));
     let mut tracker = ModeTracker::default();
-    let s = ctx.simulate(
-        "verification/standing_wave/scene.toml",
-        SCENE,
-        &sets,
-        &mut [&mut tracker],
-    );
+    let s = ctx.simulate(NAME, SCENE, &sets, &mut [&mut tracker]);
     let out = CaseRun::new(ppw, format!("{ppw} particles per wavelength")).with_sim(&s);
-    let f = fit(&tracker.history);
-    (out, f, tracker.history, t_lin, k)
+    ModeRun {
+        out,
+        fit: fit(&tracker.history),
+        history: tracker.history,
+        wave: Wave::of(&s.sim.resolved),
+    }
 }
 
 fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
-    let (length, depth, amp) = (1.0, 0.5, 0.01);
     // SW-2 with Monaghan's artificial viscosity, ν_art = α h c0/8 in 2D (as in PySPH's
     // MonaghanSignalViscosityFluids):
     // α = 0.02 at 50 particles per wavelength (Re = ω/(ν_art k²) ≈ 120 at h/Σ = 2), and α ∝ 1/h
@@ -175,22 +231,30 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         alpha,
         approaching_only: true,
     };
-    let (mut out, fv, hv, t_lin, k) = run_one(ppw, 10.0, 1e-6, Some(monaghan), ctx);
+    let ModeRun {
+        mut out,
+        fit: fv,
+        history: hv,
+        wave,
+    } = run_one(ppw, 10.0, 1e-6, Some(monaghan), ctx);
+    // Every constant of the theory is the scene's as run (the user may `--set` any).
+    let Wave {
+        length,
+        depth,
+        amp,
+        k,
+        t_lin,
+        nu,
+        h,
+        c0,
+    } = wave;
     let omega = 2.0 * std::f64::consts::PI / t_lin;
     let u_peak = 2.0 * amp * omega / (k * k * length * depth);
-    // h and c0 of the scene as run (the user may `--set` either), for the theory's ν_art.
-    let scene = crate::scene::from_str("verification/standing_wave/scene.toml", SCENE, ctx.sets)
-        .expect("embedded scenes are valid and overrides were checked by the caller")
-        .scene;
-    let (h, c0) = (
-        scene.physics.hdx * 2.0 * length / ppw,
-        scene.fluid.sound_speed,
-    );
     let nu_art = alpha * h * c0 / 8.0;
     out.push("kA", k * amp, "—");
     out.push(
         "Re = ω/((ν + ν_art)k²)",
-        omega / ((1e-6 + nu_art) * k * k),
+        omega / ((nu + nu_art) * k * k),
         "—",
     );
     out.push(
@@ -202,7 +266,7 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     // flow is half of the time with the same distribution of |v_ij·x_ij|: the cycle-averaged
     // dissipation is half that of the same term on all pairs, whose equivalent viscosity is
     // αhc0/8 (PySPH's MonaghanSignalViscosityFluids). So γ = (2ν + αhc0/8)k².
-    let g_th = (2.0 * 1e-6 + nu_art) * k * k;
+    let g_th = (2.0 * nu + nu_art) * k * k;
     out.push(
         "SW-2 decay rate γ / ((2ν + αhc0/8)k²) − 1",
         fv.gamma / g_th - 1.0,
@@ -215,23 +279,23 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         approaching_only: false,
         ..monaghan
     };
-    let (ap, fa, _, _, _) = run_one(ppw, 10.0, 1e-6, Some(all_pairs), ctx);
-    out.steps += ap.steps;
-    out.wall_seconds += ap.wall_seconds;
+    let ap = run_one(ppw, 10.0, 1e-6, Some(all_pairs), ctx);
+    out.steps += ap.out.steps;
+    out.wall_seconds += ap.out.wall_seconds;
     // Reported only: a failed variant shows as NaN, not as a failure of the case.
-    let g_all = if ap.error.is_some() {
+    let g_all = if ap.out.error.is_some() {
         Real::NAN
     } else {
-        fa.gamma
+        ap.fit.gamma
     };
     out.push(
         "artificial term on every pair: γ / (2(ν + αhc0/8)k²) − 1",
-        g_all / (2.0 * (1e-6 + nu_art) * k * k) - 1.0,
+        g_all / (2.0 * (ap.wave.nu + nu_art) * k * k) - 1.0,
         "relative",
     );
     out.push(
         "approaching pairs only: γ / (2(ν + αhc0/8)k²) − 1",
-        fv.gamma / (2.0 * (1e-6 + nu_art) * k * k) - 1.0,
+        fv.gamma / (2.0 * (nu + nu_art) * k * k) - 1.0,
         "relative",
     );
     out.push(
@@ -241,20 +305,25 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     );
     // The laminar (Morris) term at Re = 500, reported: see the case README.
     let nu_lam = 1.075e-3;
-    let (lam, fl, _, _, _) = run_one(ppw, 10.0, nu_lam, None, ctx);
-    out.steps += lam.steps;
-    out.wall_seconds += lam.wall_seconds;
-    out.error = out.error.or(lam.error);
+    let lam = run_one(ppw, 10.0, nu_lam, None, ctx);
+    out.steps += lam.out.steps;
+    out.wall_seconds += lam.out.wall_seconds;
+    out.error = out.error.or(lam.out.error);
     out.push(
         "laminar ν = 1.075e-3 (Re = 500): γ / 2νk² − 1",
-        fl.gamma / (2.0 * nu_lam * k * k) - 1.0,
+        lam.fit.gamma / (2.0 * lam.wave.nu * k * k) - 1.0,
         "relative",
     );
     let periods = match ctx.tier {
         super::Tier::Quick => 20.0,
         super::Tier::Full => 50.0,
     };
-    let (inv, fi, hi, _, _) = run_one(ppw, periods, 1e-6, None, ctx);
+    let ModeRun {
+        out: inv,
+        fit: fi,
+        history: hi,
+        wave: inv_wave,
+    } = run_one(ppw, periods, 1e-6, None, ctx);
     out.particles = inv.particles.max(out.particles);
     out.steps += inv.steps;
     out.wall_seconds += inv.wall_seconds;
@@ -325,7 +394,11 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         axes: ["t / T".into(), "mode amplitude".into()],
         series: vec![
             ("sphflume".into(), thin(&hi), false),
-            ("linear theory".into(), theory(2e-6 * k * k, periods), false),
+            (
+                "linear theory".into(),
+                theory(2.0 * inv_wave.nu * k * k, periods),
+                false,
+            ),
         ],
     });
     out

@@ -9,6 +9,8 @@ use crate::solver::{FrameSink, Simulation};
 pub struct StillWaterTracker {
     /// Water depth d (m).
     pub depth: Real,
+    /// |g| of the run (m/s²).
+    pub g: Real,
     /// Largest |v| seen (m/s).
     pub max_speed: Real,
     /// Largest |mean bottom-row p / hydrostatic − 1| seen.
@@ -41,6 +43,7 @@ impl StillWaterTracker {
         let s = sim.resolved.scene.fluid.spacing;
         let rho0 = sim.set.eos.rho0;
         let g = norm(sim.set.gravity);
+        self.g = g;
         let (mut sum_p, mut sum_ref) = (0.0, 0.0);
         for i in 0..f.len() {
             self.max_speed = super::worst(self.max_speed, norm(f.vel[i]));
@@ -68,7 +71,7 @@ impl StillWaterTracker {
     /// Measured values (checks in `verification/still_water/case.toml`), each metric name
     /// behind `prefix`.
     pub fn values(&self, out: &mut CaseRun, prefix: &str) {
-        let scale = (9.81 * self.depth).sqrt();
+        let scale = (self.g * self.depth).sqrt();
         let values = [
             (
                 "bottom pressure deviation (worst frame)",
@@ -117,8 +120,7 @@ fn run_one(spacing: Real, extra: &[&str], ctx: &Ctx) -> (StillWaterTracker, supe
         "physics.hdx=2.0".to_string(),
     ];
     sets.extend(extra.iter().map(|s| s.to_string()));
-    let resolved =
-        crate::scene::from_str("pipelines/still_water.toml", SCENE, &sets).expect("embedded scene");
+    let resolved = ctx.resolve("pipelines/still_water.toml", SCENE, &sets);
     let b = &resolved.scene.fluid.blocks[0];
     let pts = resolved.scene.walls.iter().flat_map(|w| w.points.iter());
     let tank = pts.fold([Real::MAX, Real::MIN, Real::MAX], |t, p| {

@@ -1,7 +1,8 @@
 //! Taylor–Green vortex at Re = 100 on the periodic unit square (TG-1; Taylor & Green
 //! 1937): the decay rate of max |v| against b = 8π²ν/L², PySPH's L1 velocity error.
 use super::{case_file, CaseDef, CaseRun, Ctx, Figure};
-use crate::real::{norm, Real};
+use crate::real::{norm, scale, Real};
+use crate::scene::initial::InitialField;
 use crate::solver::{FrameSink, Simulation};
 use std::f64::consts::PI;
 
@@ -16,9 +17,11 @@ pub const CASE: CaseDef = CaseDef {
 };
 
 /// Per frame: (t, max |v|, L1 error of |v| / mean exact |v|).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Tracker {
     b: Real,
+    /// The scene's initial field, which the exact solution scales by exp(−b t).
+    init: InitialField,
     rows: Vec<(Real, Real, Real)>,
 }
 
@@ -32,10 +35,7 @@ impl FrameSink for Tracker {
         let (mut vmax, mut err, mut mean) = (super::EMPTY, 0.0, 0.0);
         for i in 0..f.len() {
             let [x, z] = f.pos[i];
-            let ex = [
-                -decay * (2.0 * PI * x).cos() * (2.0 * PI * z).sin(),
-                decay * (2.0 * PI * x).sin() * (2.0 * PI * z).cos(),
-            ];
+            let ex = scale(self.init.eval([x, z], 0.0).0, decay);
             let v = norm(f.vel[i]);
             vmax = super::worst(vmax, v);
             err += (v - norm(ex)).abs();
@@ -52,14 +52,23 @@ fn rate(rows: &[(Real, Real, Real)]) -> Real {
 }
 
 fn run(n: Real, ctx: &Ctx) -> CaseRun {
-    let nu = 0.01;
-    let b = 8.0 * PI * PI * nu;
+    // ν and L of the scene as run (a `--set` moves the theory with it): the velocity decays
+    // as exp(−8π²νt/L²).
+    let fluid = ctx
+        .resolve("verification/taylor_green/scene.toml", SCENE, &[])
+        .scene
+        .fluid;
+    let Some(init @ InitialField::TaylorGreen { length, .. }) = fluid.initial else {
+        panic!("the Taylor–Green scene starts from its vortices");
+    };
+    let b = 8.0 * PI * PI * fluid.kinematic_viscosity / (length * length);
     let track = |extra: Option<&str>| {
         let mut tr = Tracker {
             b,
+            init: init.clone(),
             rows: Vec::new(),
         };
-        let mut sets = vec![format!("fluid.spacing={}", 1.0 / n)];
+        let mut sets = vec![format!("fluid.spacing={}", length / n)];
         sets.extend(extra.map(String::from));
         let s = ctx.simulate(
             "verification/taylor_green/scene.toml",

@@ -29,7 +29,24 @@ fn test_plunging_breaker_scene_matches_the_papers_particle_counts() {
 
 #[test]
 fn test_flume_report_on_synthetic_linear_waves() {
-    use sphflume::analysis::waves::shoaling;
+    // Shoaling by energy flux, K_s = √(c_g(d_ref)/c_g(d)), from the test's own dispersion
+    // solve (bisection on ω² = g k tanh kd; c_g = ½(1 + 2kd/sinh 2kd) ω/k), not the
+    // library's `shoaling` that the report uses.
+    let cg = |d: f64| {
+        let (w, g) = (std::f64::consts::PI, 9.81);
+        let (mut lo, mut hi) = (1e-6, 100.0);
+        for _ in 0..200 {
+            let k = 0.5 * (lo + hi);
+            if g * k * (k * d).tanh() > w * w {
+                hi = k;
+            } else {
+                lo = k;
+            }
+        }
+        let k = 0.5 * (lo + hi);
+        0.5 * (1.0 + 2.0 * k * d / (2.0 * k * d).sinh()) * w / k
+    };
+    let shoaling = |_t: f64, d_ref: f64, d: f64, _g: f64| (cg(d_ref) / cg(d)).sqrt();
     let dir = tempfile::tempdir().unwrap();
     let r = scene::from_str("pb.toml", PB, &["fluid.spacing=0.08".to_string()]).unwrap();
     std::fs::write(dir.path().join("resolved.toml"), r.to_toml()).unwrap();
