@@ -546,6 +546,28 @@ pub fn run_suite(
     suite
 }
 
+/// The bounds a case file puts on one metric, for the cases' own tests: a measurement fed a
+/// record that must fail is checked against the gate's numbers, not a copy of them.
+#[cfg(test)]
+pub(crate) fn case_passes(case: &str, metric: &str, value: Real) -> bool {
+    let def = CASES
+        .iter()
+        .find(|d| d.name == case)
+        .unwrap_or_else(|| panic!("no case {case}"));
+    let spec = CaseSpec::parse(def.name, def.spec);
+    let c = spec
+        .check
+        .iter()
+        .find(|c| c.metric == metric)
+        .unwrap_or_else(|| panic!("{case} gates no `{metric}`"));
+    let v = Value {
+        key: metric.into(),
+        value,
+        unit: String::new(),
+    };
+    Metric::gated(&c.id, &v, c.min, c.max, &c.basis).pass
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

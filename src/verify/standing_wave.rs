@@ -106,6 +106,13 @@ pub fn fit(history: &[(Real, Real, Real)]) -> ModeFit {
     } else {
         Real::NAN
     };
+    // A non-finite sample anywhere is a broken record, whatever the crossings around it say.
+    let broken = history.iter().any(|p| !p.1.is_finite());
+    let (period, gamma) = if broken {
+        (Real::NAN, Real::NAN)
+    } else {
+        (period, gamma)
+    };
     ModeFit {
         period,
         gamma,
@@ -402,4 +409,68 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         ],
     });
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::verify::case_passes;
+    use std::f64::consts::PI;
+
+    /// The mean-u record of a linear mode, u = e^(−γt) cos(2πt/T), sampled 200 times a period.
+    fn mode(gamma: Real, period: Real, periods: Real) -> Vec<(Real, Real, Real)> {
+        let dt = period / 200.0;
+        (0..=(periods * 200.0) as usize)
+            .map(|i| {
+                let t = i as Real * dt;
+                (t, (-gamma * t).exp() * (2.0 * PI * t / period).cos(), 0.0)
+            })
+            .collect()
+    }
+
+    /// SW-1 and SW-3 read a synthetic mode back (period to 1e-5, rate to 1e-3: the
+    /// zero-crossing and parabola-peak errors are O((ω dt)²) at 200 samples a period), and a
+    /// wave that grows by 2 % a period fails SW-3 as one that loses 2 % does.
+    #[test]
+    fn fit_reads_a_mode_back_and_sw3_fails_growth_and_loss() {
+        let (t, g) = (0.8, 0.05);
+        let f = fit(&mode(g, t, 10.0));
+        assert!((f.period / t - 1.0).abs() < 1e-5, "{}", f.period);
+        assert!((f.gamma / g - 1.0).abs() < 1e-3, "{}", f.gamma);
+        assert!(case_passes(
+            "standing_wave",
+            "SW-1 period error (inviscid run)",
+            f.period / t - 1.0
+        ));
+        let sw3 = "SW-3 amplitude loss per period (inviscid)";
+        let loss = |gamma: Real| 1.0 - (-fit(&mode(gamma, t, 20.0)).gamma * t).exp();
+        let per_period = |change: Real| -(1.0 + change).ln() / t;
+        assert!(case_passes("standing_wave", sw3, loss(per_period(-0.005))));
+        assert!(!case_passes("standing_wave", sw3, loss(per_period(0.02))));
+        assert!(!case_passes("standing_wave", sw3, loss(per_period(-0.02))));
+        // A period 2 % long fails SW-1.
+        let long = fit(&mode(0.0, 1.02 * t, 10.0));
+        assert!(!case_passes(
+            "standing_wave",
+            "SW-1 period error (inviscid run)",
+            long.period / t - 1.0
+        ));
+    }
+
+    /// A record with a NaN in it, or too short to cross zero three times, gives no period and
+    /// no rate, which no check accepts.
+    #[test]
+    fn fit_of_a_broken_or_short_record_is_nan() {
+        let mut h = mode(0.05, 1.0, 10.0);
+        h[450].1 = Real::NAN;
+        let f = fit(&h);
+        assert!(f.period.is_nan() && f.gamma.is_nan(), "{f:?}");
+        let short = fit(&mode(0.05, 1.0, 0.9));
+        assert!(short.period.is_nan() && short.gamma.is_nan(), "{short:?}");
+        assert!(!case_passes(
+            "standing_wave",
+            "SW-1 period error (inviscid run)",
+            Real::NAN
+        ));
+    }
 }

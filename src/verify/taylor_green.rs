@@ -143,3 +143,47 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     });
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::verify::case_passes;
+
+    const TG1: &str = "TG-1 decay rate of max|v| / (8π²/Re) − 1";
+
+    fn frames(rate_: Real) -> Vec<(Real, Real, Real)> {
+        (0..=40)
+            .map(|i| {
+                let t = i as Real * 0.05;
+                (t, (-rate_ * t).exp(), 0.0)
+            })
+            .collect()
+    }
+
+    /// TG-1 reads an exact decay back to rounding, and a decay 22 % fast (the scheme without
+    /// shifting) or 10 % slow fails it; a NaN frame or too few frames give no rate.
+    #[test]
+    fn tg1_reads_the_exact_decay_and_fails_a_wrong_one() {
+        let b = 8.0 * PI * PI * 0.01;
+        assert!((rate(&frames(b)) / b - 1.0).abs() < 1e-12);
+        assert!(case_passes("taylor_green", TG1, rate(&frames(b)) / b - 1.0));
+        assert!(!case_passes(
+            "taylor_green",
+            TG1,
+            rate(&frames(1.22 * b)) / b - 1.0
+        ));
+        assert!(!case_passes(
+            "taylor_green",
+            TG1,
+            rate(&frames(0.9 * b)) / b - 1.0
+        ));
+        let mut broken = frames(b);
+        broken[20].1 = Real::NAN;
+        assert!(!case_passes("taylor_green", TG1, rate(&broken) / b - 1.0));
+        assert!(!case_passes(
+            "taylor_green",
+            TG1,
+            rate(&broken[..1]) / b - 1.0
+        ));
+    }
+}
