@@ -1,4 +1,5 @@
 //! Command line: `sphflume run | check | verify | analyze | interpolate | compare`.
+use crate::cli_error::CliError;
 use crate::cli_progress::{ProgressMode, Ticker};
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -122,24 +123,6 @@ pub enum Command {
         /// Denominator mean: measured (Willmott 1981) or pooled.
         #[arg(long, default_value = "measured")]
         variant: String,
-    },
-}
-
-/// Error kinds mapped to exit codes by `main`.
-#[derive(Debug, thiserror::Error)]
-pub enum CliError {
-    /// Bad input: exit code 2.
-    #[error(transparent)]
-    Input(anyhow::Error),
-    /// Interrupted by SIGINT/SIGTERM after writing a checkpoint: exit code 130.
-    #[error("interrupted at t = {t:.6} s (step {step}); checkpoint written: continue with `sphflume run --resume {dir}`")]
-    Interrupted {
-        /// Time reached (s).
-        t: f64,
-        /// Step reached.
-        step: u64,
-        /// Job directory.
-        dir: String,
     },
 }
 

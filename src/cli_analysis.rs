@@ -1,5 +1,5 @@
 //! `sphflume interpolate` (one frame onto one grid) and `sphflume compare` (Willmott index).
-use crate::cli::CliError;
+use crate::cli_error::CliError;
 use anyhow::{anyhow, Context, Result};
 use sphflume::analysis::cloud::ColumnMap;
 use sphflume::analysis::driver;

@@ -16,6 +16,9 @@
 
 pub mod analysis;
 pub mod boundary;
+pub mod dispersion;
+pub mod durable;
+pub mod grid;
 pub mod integrator;
 pub mod job;
 pub mod kernel;

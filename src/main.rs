@@ -2,6 +2,7 @@
 //! (2: bad input, 1: failed run, 130: interrupted with a checkpoint).
 mod cli;
 mod cli_analysis;
+mod cli_error;
 mod cli_progress;
 
 use clap::Parser;
@@ -26,9 +27,12 @@ fn main() {
         for cause in e.chain().skip(1) {
             eprintln!("  caused by: {cause}");
         }
-        let code = match e.chain().find_map(|c| c.downcast_ref::<cli::CliError>()) {
-            Some(cli::CliError::Interrupted { .. }) => 130,
-            Some(cli::CliError::Input(_)) => 2,
+        let code = match e
+            .chain()
+            .find_map(|c| c.downcast_ref::<cli_error::CliError>())
+        {
+            Some(cli_error::CliError::Interrupted { .. }) => 130,
+            Some(cli_error::CliError::Input(_)) => 2,
             None => 1,
         };
         std::process::exit(code);

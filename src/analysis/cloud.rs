@@ -155,53 +155,7 @@ impl Cloud {
     }
 }
 
-/// Which columns (or arrays) hold which quantity. Unset entries use the recognised names.
-#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct ColumnMap {
-    /// Column of x.
-    pub x: Option<String>,
-    /// Column of z (vertical).
-    pub z: Option<String>,
-    /// Column of u.
-    pub u: Option<String>,
-    /// Column of w.
-    pub w: Option<String>,
-    /// Column of mass.
-    pub mass: Option<String>,
-    /// Column of density.
-    pub rho: Option<String>,
-    /// Column of smoothing length.
-    pub h: Option<String>,
-}
-
-impl ColumnMap {
-    /// Parse `x=Pos.x,z=Pos.z,…` (the CLI's `--columns`).
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let mut m = Self::default();
-        for part in text.split(',').filter(|s| !s.trim().is_empty()) {
-            let (k, v) = part
-                .split_once('=')
-                .ok_or_else(|| format!("--columns: '{part}' is not KEY=COLUMN"))?;
-            let v = Some(v.trim().to_string());
-            match k.trim() {
-                "x" => m.x = v,
-                "z" => m.z = v,
-                "u" => m.u = v,
-                "w" => m.w = v,
-                "mass" => m.mass = v,
-                "rho" => m.rho = v,
-                "h" => m.h = v,
-                other => {
-                    return Err(format!(
-                        "--columns: unknown key '{other}' (allowed: x, z, u, w, mass, rho, h)"
-                    ))
-                }
-            }
-        }
-        Ok(m)
-    }
-}
+pub use crate::scene::analysis::ColumnMap;
 
 /// Names recognised without a mapping (compared case-insensitively, units in `[…]` dropped).
 /// DualSPHysics' PartVTK CSV writes `Pos.x;Pos.y;Pos.z;…;Vel.x;Vel.z;Rhop;Mass;Press`.

@@ -876,7 +876,7 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
     }
     md.push_str("\nFields behind them: `analysis/mean_*.nc` (time means, ω of the mean velocity), `analysis/surface_mean_*.nc` (the mean surface line with Uₛ and Uₛ∂Uₛ/∂s), `analysis/phase_*.nc` (40 phase bins), `analysis/breaking.nc` and `analysis/surface_breaking.nc` (before / during / after splash-down, when detected), `analysis/surface.nc` (Uₛ, Uₛ∂Uₛ/∂s).\n");
     let path = dir.join("report.md");
-    crate::output::write_atomic(&path, md.as_bytes()).map_err(|e| read_err(&path, e))?;
+    crate::durable::write_atomic(&path, md.as_bytes()).map_err(|e| read_err(&path, e))?;
     // H(x) figure and its numbers.
     let hx: Vec<(Real, Real)> = rep
         .gauges

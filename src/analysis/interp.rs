@@ -16,31 +16,8 @@ use super::tree::PointTree;
 use crate::kernel::{AnyKernel, Kernel, KernelKind, Scaled};
 use crate::real::{Real, Vec2};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-/// Interpolation order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// Shepard-normalised SPH sum (fast, first-order accurate at the surface).
-    #[default]
-    Shepard,
-    /// Linear moving least squares (first-order consistent everywhere it is well posed).
-    FirstOrder,
-}
-
-/// Where candidate particles come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Backend {
-    /// Cells for grids, the tree for scattered points (the benchmark's choice).
-    #[default]
-    Auto,
-    /// Particles binned in cells of one support radius.
-    Cells,
-    /// kiddo k-d tree radius queries.
-    Kiddo,
-}
+pub use crate::scene::analysis::{Backend, Method};
 
 /// Below this smallest eigenvalue of the weighted position covariance (in units of h²) the
 /// linear fit is ill-posed and the node falls back to Shepard. An interior node of a

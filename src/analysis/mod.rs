@@ -14,7 +14,7 @@ pub mod derived;
 pub mod driver;
 pub mod elevation;
 pub mod flume_report;
-pub mod grid;
+pub use crate::grid;
 pub mod interp;
 #[cfg(feature = "netcdf")]
 pub mod layouts;
@@ -22,7 +22,7 @@ pub mod pipeline;
 #[cfg(feature = "netcdf")]
 pub mod plots;
 pub mod series;
-pub mod spec;
+pub use crate::scene::analysis as spec;
 pub mod surface;
 pub mod tree;
 pub mod waves;

@@ -31,6 +31,7 @@ use super::layouts::{
 };
 pub use crate::output::cf::FileMeta;
 #[cfg(feature = "netcdf")]
+use crate::output::figures::SurfaceCurve;
 use crate::output::netcdf::{meta_of, NcFile};
 
 /// Errors of the analysis stage.
@@ -1060,14 +1061,16 @@ impl Analyzer {
                 files.push("surface_breaking.nc".into());
             }
             if self.spec.figures {
-                let mut curves: Vec<(String, &SurfaceLine)> = ss
+                let mut curves: Vec<(String, SurfaceCurve)> = ss
                     .kept
                     .iter()
                     .zip(["before", "during", "after"])
-                    .map(|((f, l), tag)| (format!("{tag} splash-down, t = {:.3} s", f.time), l))
+                    .map(|((f, l), tag)| {
+                        (format!("{tag} splash-down, t = {:.3} s", f.time), l.curve())
+                    })
                     .collect();
                 if let Some((_, _, l)) = &mean_surface {
-                    curves.push(("time mean".into(), l));
+                    curves.push(("time mean".into(), l.curve()));
                 }
                 // Fig. 8: the instantaneous ω maps of the three frames around splash-down.
                 for ((f, _), tag) in ss.kept.iter().zip(["before", "during", "after"]) {
@@ -1111,7 +1114,7 @@ impl Analyzer {
         self.summary.seconds[3] += t3.elapsed().as_secs_f64();
         self.summary.files = files;
         let json = serde_json::to_string_pretty(&self.summary).expect("summary serialises");
-        crate::output::write_atomic(&out.join("summary.json"), json.as_bytes())
+        crate::durable::write_atomic(&out.join("summary.json"), json.as_bytes())
             .map_err(|e| out_err(format!("{}: {e}", out.join("summary.json").display())))?;
         Ok(self.summary.clone())
     }

@@ -201,8 +201,8 @@ pub fn redraw(dir: &Path) -> Result<Vec<PathBuf>, String> {
     }
     if !curves.is_empty() {
         let stem = a.join("fig10_surface_velocity");
-        let refs: Vec<(String, &SurfaceLine)> =
-            curves.iter().map(|(n, l)| (n.clone(), l)).collect();
+        let refs: Vec<(String, figures::SurfaceCurve)> =
+            curves.iter().map(|(n, l)| (n.clone(), l.curve())).collect();
         draw(
             stem.clone(),
             figures::surface_curves(

@@ -288,6 +288,17 @@ pub struct SurfaceLine {
     pub conv: Vec<Real>,
 }
 
+impl SurfaceLine {
+    /// The line as the figures draw it (x, Uₛ, Uₛ∂Uₛ/∂s).
+    pub fn curve(&self) -> crate::output::figures::SurfaceCurve<'_> {
+        crate::output::figures::SurfaceCurve {
+            points: &self.points,
+            us: &self.us,
+            conv: &self.conv,
+        }
+    }
+}
+
 /// Gaussian smoothing of `f` along s with standard deviation `sigma` (truncated at 3σ,
 /// renormalised near the ends); `sigma` ≤ 0 returns `f`.
 pub fn smooth_along(s: &[Real], f: &[Real], sigma: Real) -> Vec<Real> {

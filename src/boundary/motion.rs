@@ -14,8 +14,7 @@ pub struct Kinematics {
     pub acceleration: Vec2,
 }
 
-/// Gravity assumed by the piston law (m/s²); `fluid.gravity` must have this magnitude.
-pub const PISTON_G: Real = 9.81;
+pub use crate::scene::PISTON_G;
 
 /// Kinematics of `motion` at `t`; `None` is a fixed wall.
 pub fn kinematics(motion: Option<&Motion>, t: Real) -> Kinematics {

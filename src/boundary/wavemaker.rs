@@ -1,32 +1,12 @@
-//! Piston wavemaker theory: the linear dispersion relation and Biesel's first-order transfer
-//! function between paddle stroke and wave height (Biesel & Suquet 1951; Dean & Dalrymple,
+//! Piston wavemaker theory: Biesel's first-order transfer function between paddle stroke and
+//! wave height over the linear dispersion relation of [`crate::dispersion`] (Biesel & Suquet 1951; Dean & Dalrymple,
 //! *Water Wave Mechanics for Engineers and Scientists*, §6.2).
 //!
 //! With T = 2 s and d = 0.80 m linear theory gives L = 4.85 m (De Padova et al. 2018 quote
 //! 5.10 m, which is not the linear value; sphflume uses the dispersion relation).
 use crate::real::Real;
-use std::f64::consts::PI;
 
-/// Wavenumber k (rad/m) of a linear wave of period `period` (s) in depth `depth` (m) under
-/// gravity `g`: the root of ω² = g k tanh(k d), by Newton's method from Fenton & McKee's
-/// (1990) explicit approximation; converged to 1e-14 relative.
-pub fn wavenumber(period: Real, depth: Real, g: Real) -> Real {
-    let w = 2.0 * PI / period;
-    let k0 = w * w / g;
-    // Fenton & McKee (1990): k ≈ k0 / tanh((k0 d)^{3/4})^{2/3}.
-    let mut k = k0 / (k0 * depth).powf(0.75).tanh().powf(2.0 / 3.0);
-    for _ in 0..50 {
-        let t = (k * depth).tanh();
-        let f = g * k * t - w * w;
-        let df = g * t + g * k * depth * (1.0 - t * t);
-        let dk = f / df;
-        k -= dk;
-        if dk.abs() <= 1e-15 * k {
-            break;
-        }
-    }
-    k
-}
+pub use crate::dispersion::wavenumber;
 
 /// Wave height per unit piston stroke, H/S = 2 (cosh 2kd − 1) / (sinh 2kd + 2kd) (Biesel):
 /// kd in shallow water, 2 in deep water.
@@ -75,6 +55,7 @@ pub fn free_second_harmonic(height: Real, period: Real, depth: Real, g: Real) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     /// m₁ = H/S equals 2 sinh²kd / (sinh kd cosh kd + kd), the form Madsen's formula is
     /// usually written with; in shallow water X₂ → 3H²/(32 k³ d⁴) (the 3 cosh/sinh³ term

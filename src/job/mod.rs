@@ -149,7 +149,7 @@ pub fn run(
     // also by an earlier `--end` whose run was killed before its next checkpoint).
     let p = out.join("resolved.toml");
     if std::fs::read_to_string(&p).ok().as_deref() != Some(scene_toml.as_str()) {
-        crate::output::write_atomic(&p, scene_toml.as_bytes()).map_err(io(&p))?;
+        crate::durable::write_atomic(&p, scene_toml.as_bytes()).map_err(io(&p))?;
     }
     let mut refs: Vec<&mut dyn FrameSink> = sinks
         .iter_mut()
@@ -224,7 +224,7 @@ pub fn run(
         };
         let p = out.join("run.json");
         let json = serde_json::to_string_pretty(&stats).unwrap_or_default();
-        crate::output::write_atomic(&p, json.as_bytes()).map_err(io(&p))?;
+        crate::durable::write_atomic(&p, json.as_bytes()).map_err(io(&p))?;
         #[cfg(feature = "netcdf")]
         if is_flume(&sim.resolved) {
             match crate::analysis::flume_report::write(out, &[]) {
@@ -234,7 +234,7 @@ pub fn run(
         }
         // The run is complete and its last files written: nothing is left to resume (a
         // checkpoint a kill left half-written goes too).
-        for p in [ck_path.clone(), crate::snapshot::part_path(&ck_path)] {
+        for p in [ck_path.clone(), crate::durable::part_path(&ck_path)] {
             if p.exists() {
                 std::fs::remove_file(&p).map_err(io(&p))?;
             }
@@ -261,7 +261,7 @@ fn set_aside(ck_path: &Path, force: bool) -> Result<(), JobError> {
         .find(|p| !p.exists())
         .expect("a free name");
     std::fs::rename(ck_path, &aside).map_err(io(ck_path))?;
-    crate::snapshot::sync_dir(&aside).map_err(io(&aside))?;
+    crate::durable::sync_dir(&aside).map_err(io(&aside))?;
     tracing::warn!(
         "--force: the interrupted run's checkpoint is kept as {}; its other outputs are replaced",
         aside.display()

@@ -20,7 +20,7 @@ impl DiagnosticsCsv {
 
     /// Create the file and write the header.
     pub fn create(path: &Path, every_step: bool) -> std::io::Result<Self> {
-        let tmp = crate::snapshot::part_path(path);
+        let tmp = crate::durable::part_path(path);
         let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
         // One comment line names the build; the resolved scene is resolved.toml beside it.
         writeln!(out, "# sphflume {}; scene: resolved.toml", crate::VERSION)?;
@@ -40,7 +40,7 @@ impl DiagnosticsCsv {
     pub fn resume(path: &Path, every_step: bool, state: &[u8]) -> Result<Self, String> {
         let rows: u64 =
             postcard::from_bytes(state).map_err(|e| format!("checkpoint, diagnostics: {e}"))?;
-        let tmp = crate::snapshot::part_path(path);
+        let tmp = crate::durable::part_path(path);
         let src = if path.exists() { path } else { tmp.as_path() };
         let text = std::fs::read_to_string(src).map_err(|e| format!("{}: {e}", src.display()))?;
         let keep: Vec<&str> = text.lines().take(2 + rows as usize).collect();
@@ -115,7 +115,7 @@ impl FrameSink for DiagnosticsCsv {
             out.flush()
                 .map_err(|e| format!("{}: {e}", self.tmp.display()))?;
             drop(out);
-            crate::snapshot::commit_part(&self.tmp, &self.path)
+            crate::durable::commit_part(&self.tmp, &self.path)
                 .map_err(|e| format!("{}: {e}", self.path.display()))?;
         }
         Ok(())

@@ -3,9 +3,8 @@
 //!
 //! Text needs a TrueType font: DejaVu Sans from the system (`fonts-dejavu-core`, which
 //! `make deps` installs). Without it the figures are skipped with a warning, never the run.
-use crate::analysis::grid::Grid;
-use crate::analysis::surface::SurfaceLine;
-use crate::real::Real;
+use crate::grid::Grid;
+use crate::real::{Real, Vec2};
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -227,20 +226,31 @@ pub fn field_map(
 /// Temporary names of `stem.png` and `stem.svg` (the extension still tells plotters the
 /// format); [`rename_into_place`] gives them their final names once drawn.
 fn tmp_names(stem: &Path) -> [std::path::PathBuf; 2] {
-    ["png", "svg"].map(|e| crate::snapshot::part_path(&stem.with_extension(e)))
+    ["png", "svg"].map(|e| crate::durable::part_path(&stem.with_extension(e)))
 }
 
 fn rename_into_place(stem: &Path) -> DrawResult {
     for (tmp, e) in tmp_names(stem).iter().zip(["png", "svg"]) {
         let to = stem.with_extension(e);
-        crate::snapshot::commit_part(tmp, &to).map_err(|err| format!("{}: {err}", to.display()))?;
+        crate::durable::commit_part(tmp, &to).map_err(|err| format!("{}: {err}", to.display()))?;
     }
     Ok(())
 }
 
+/// One line of a Fig. 10-like plot: its surface points (x is plotted), Uₛ and Uₛ∂Uₛ/∂s.
+#[derive(Debug, Clone, Copy)]
+pub struct SurfaceCurve<'a> {
+    /// Surface points (m).
+    pub points: &'a [Vec2],
+    /// Uₛ at them (m/s).
+    pub us: &'a [Real],
+    /// Uₛ∂Uₛ/∂s at them (m/s²).
+    pub conv: &'a [Real],
+}
+
 fn draw_curves<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
-    curves: &[(String, &SurfaceLine)],
+    curves: &[(String, SurfaceCurve)],
     title: &str,
 ) -> DrawResult
 where
@@ -259,9 +269,9 @@ where
     for (pi, (label, get)) in [
         (
             "Us (m/s)",
-            (|l: &SurfaceLine| l.us.clone()) as fn(&SurfaceLine) -> Vec<Real>,
+            (|l: &SurfaceCurve| l.us.to_vec()) as fn(&SurfaceCurve) -> Vec<Real>,
         ),
-        ("Us dUs/ds (m/s²)", |l: &SurfaceLine| l.conv.clone()),
+        ("Us dUs/ds (m/s²)", |l: &SurfaceCurve| l.conv.to_vec()),
     ]
     .into_iter()
     .enumerate()
@@ -330,7 +340,7 @@ fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut XyChart<'a, DB>) -> DrawResul
 }
 
 /// Fig. 10-like curves of Uₛ and Uₛ∂Uₛ/∂s against x: `stem.png` and `stem.svg`.
-pub fn surface_curves(stem: &Path, curves: &[(String, &SurfaceLine)], title: &str) -> DrawResult {
+pub fn surface_curves(stem: &Path, curves: &[(String, SurfaceCurve)], title: &str) -> DrawResult {
     if !font_ready() || curves.is_empty() {
         return Ok(());
     }

@@ -1,9 +1,9 @@
 //! VTK files of the analysis stage: grids as image data (`.vti`), free-surface lines as
 //! poly data (`.vtp`), each series with a `.pvd`. x maps to VTK x, z to VTK y (as for the
 //! particle `.vtu`), so ParaView's 2-D view shows the flume upright. Dry nodes are NaN.
-use crate::analysis::grid::Grid;
+use crate::durable::part_path;
+use crate::grid::Grid;
 use crate::real::{Real, Vec2};
-use crate::snapshot::part_path;
 use std::path::Path;
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataArray, DataSet, ElementType, Extent, IOBuffer,
@@ -25,7 +25,7 @@ pub fn scalar(name: &str, v: &[Real]) -> Attribute {
 fn export(vtk: Vtk, path: &Path) -> Result<(), String> {
     let tmp = part_path(path);
     export_compressed(vtk, &tmp).map_err(|e| format!("{}: {e}", path.display()))?;
-    crate::snapshot::commit_part(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    crate::durable::commit_part(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// zlib level of the XML VTK files: the grids' NaN-filled dry nodes and smooth fields

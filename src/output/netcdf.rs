@@ -85,7 +85,7 @@ impl NcFile {
     /// Create with the CF global attributes; `scene` is the resolved scene (or analysis) TOML.
     pub fn create(path: &Path, title: &str, scene: &str) -> Result<Self, String> {
         small_chunk_cache();
-        let tmp = crate::snapshot::part_path(path);
+        let tmp = crate::durable::part_path(path);
         let mut file = netcdf::create(&tmp).map_err(|e| err(&tmp, "create", e))?;
         let history = format!(
             "{} created by sphflume {}",
@@ -126,7 +126,7 @@ impl NcFile {
     /// completes it.
     pub fn reopen(path: &Path, scene: &str) -> Result<Self, String> {
         small_chunk_cache();
-        let tmp = crate::snapshot::part_path(path);
+        let tmp = crate::durable::part_path(path);
         if path.exists() {
             std::fs::rename(path, &tmp).map_err(|e| err(path, "rename for resuming", e))?;
         }
@@ -456,7 +456,7 @@ impl NcFile {
     pub fn finish(&mut self) -> Result<(), String> {
         if let Some(f) = self.file.take() {
             f.close().map_err(|e| err(&self.tmp, "close", e))?;
-            crate::snapshot::commit_part(&self.tmp, &self.path)
+            crate::durable::commit_part(&self.tmp, &self.path)
                 .map_err(|e| err(&self.path, "rename", e))?;
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! Particle frames as VTK XML unstructured grids (`.vtu`) with a `.pvd` collection.
-use super::write_atomic;
-use crate::snapshot::{part_path, Frame};
+use crate::durable::part_path;
+use crate::durable::write_atomic;
+use crate::snapshot::Frame;
 use crate::solver::{FrameSink, Simulation};
 use std::path::{Path, PathBuf};
 use vtkio::model::{
@@ -95,8 +96,7 @@ impl VtuSeries {
         let tmp = part_path(&path);
         super::grid_vtk::export_compressed(vtk, &tmp)
             .map_err(|e| format!("{}: {e}", path.display()))?;
-        crate::snapshot::commit_part(&tmp, &path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        crate::durable::commit_part(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
         self.entries.push((f.time, format!("vtk/{name}")));
         self.write_pvd()
     }

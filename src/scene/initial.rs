@@ -1,6 +1,6 @@
 //! Analytic initial velocity fields (`fluid.initial`): the verification flows start from
 //! their exact solution instead of from rest.
-use crate::boundary::wavemaker::wavenumber;
+use crate::dispersion::wavenumber;
 use crate::real::{Real, Vec2};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

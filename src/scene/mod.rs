@@ -1,6 +1,7 @@
 //! Scenes: TOML files under `pipelines/` → validated [`Scene`] → [`Resolved`] (derived h,
 //! particle mass, Δt bounds), which is logged and written beside every output.
 
+pub mod analysis;
 pub mod geometry;
 pub mod initial;
 pub mod resolve;
@@ -13,6 +14,9 @@ pub use validate::Problem;
 use crate::real::Real;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// Gravity assumed by the piston law (m/s²); `fluid.gravity` must have this magnitude.
+pub const PISTON_G: Real = 9.81;
 
 /// The scene the binary runs when no file is given (`sphflume run`).
 pub const DEFAULT_SCENE: &str = include_str!("../../pipelines/quickstart.toml");

@@ -32,7 +32,7 @@ pub struct Scene {
     #[serde(default)]
     pub guard: Guard,
     /// `[analysis]`: online Eulerian analysis inside the run (see `docs/analysis_schema.md`).
-    pub analysis: Option<crate::analysis::spec::AnalysisSpec>,
+    pub analysis: Option<super::analysis::AnalysisSpec>,
 }
 
 /// `[scene]`

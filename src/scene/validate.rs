@@ -478,13 +478,13 @@ pub fn validate(s: &Scene) -> Result<Facts, Vec<Problem>> {
                 );
             }
             let g = norm(f.gravity);
-            if (g - crate::boundary::motion::PISTON_G).abs() > 1e-9 {
+            if (g - super::PISTON_G).abs() > 1e-9 {
                 c.push("fluid.gravity", format!("{:?}", f.gravity), "magnitude 9.81 m/s² with a piston wavemaker (its transfer function assumes it)");
             }
             if *wave_height > 0.0 && *depth > 0.0 && *period > 0.0 {
                 // Miche's limit for a progressive wave: H/L ≤ 0.142 tanh(kd); beyond it the
                 // paddle would make breaking waves at the paddle.
-                let k = crate::boundary::wavemaker::wavenumber(*period, *depth, g.max(1e-9));
+                let k = crate::dispersion::wavenumber(*period, *depth, g.max(1e-9));
                 let limit = 0.142 * (k * depth).tanh() * 2.0 * std::f64::consts::PI / k;
                 if *wave_height > limit {
                     c.push(

@@ -1,4 +1,5 @@
-use super::{part_path, Frame, SnapshotError};
+use super::{Frame, SnapshotError};
+use crate::durable::part_path;
 use crate::solver::{FrameSink, Simulation};
 use hdf5::types::VarLenUnicode;
 use std::path::{Path, PathBuf};
@@ -233,10 +234,12 @@ impl Hdf5Writer {
     pub fn finish(&mut self) -> Result<(), SnapshotError> {
         if let Some(f) = self.file.take() {
             f.close().map_err(h5err(&self.tmp, "close"))?;
-            super::commit_part(&self.tmp, &self.path).map_err(|e| SnapshotError::Hdf5 {
-                path: self.path.clone(),
-                what: "rename".into(),
-                message: e.to_string(),
+            crate::durable::commit_part(&self.tmp, &self.path).map_err(|e| {
+                SnapshotError::Hdf5 {
+                    path: self.path.clone(),
+                    what: "rename".into(),
+                    message: e.to_string(),
+                }
             })?;
             super::xdmf::write_sidecar(&self.path)?;
         }

@@ -118,34 +118,3 @@ impl Frame {
         ]
     }
 }
-
-/// Give the whole temporary file `tmp` its final name `path`, durably: the file's data reach
-/// the disk before the rename, and the directory entry after it, so that a power cut leaves
-/// either the old file or the whole new one under `path`, never an empty one.
-pub fn commit_part(tmp: &std::path::Path, path: &std::path::Path) -> std::io::Result<()> {
-    std::fs::File::open(tmp)?.sync_all()?;
-    std::fs::rename(tmp, path)?;
-    sync_dir(path)
-}
-
-/// Flush the directory entry of `path` (its parent directory) to the disk.
-pub fn sync_dir(path: &std::path::Path) -> std::io::Result<()> {
-    match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => std::fs::File::open(d)?.sync_all(),
-        _ => std::fs::File::open(".")?.sync_all(),
-    }
-}
-
-/// `path` with `.part` inserted before the extension: `a/b.h5` → `a/b.part.h5`, so tools
-/// that pick a format by extension still recognise the temporary file.
-pub fn part_path(path: &std::path::Path) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let name = match path.extension() {
-        Some(ext) => format!("{stem}.part.{}", ext.to_string_lossy()),
-        None => format!("{stem}.part"),
-    };
-    path.with_file_name(name)
-}

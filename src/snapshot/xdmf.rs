@@ -87,7 +87,7 @@ pub fn write_sidecar(h5: &Path) -> Result<PathBuf, SnapshotError> {
     }
     x.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
     let path = sidecar_path(h5);
-    crate::output::write_atomic(&path, x.as_bytes()).map_err(|err| SnapshotError::Hdf5 {
+    crate::durable::write_atomic(&path, x.as_bytes()).map_err(|err| SnapshotError::Hdf5 {
         path: path.clone(),
         what: "write".into(),
         message: err.to_string(),

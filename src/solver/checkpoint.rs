@@ -95,7 +95,7 @@ impl Checkpoint {
         head.extend_from_slice(&crc.finalize().to_le_bytes());
         let mut all: Vec<&[u8]> = vec![&head];
         all.extend(parts.iter().map(|p| p.as_ref()));
-        crate::output::write_atomic_parts(path, &all)
+        crate::durable::write_atomic_parts(path, &all)
             .map_err(|e| format!("{}: {e}", path.display()))
     }
 

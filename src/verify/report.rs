@@ -41,7 +41,7 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
             .collect(),
     })
     .expect("serialisable");
-    crate::output::write_atomic(&dir.join("report.json"), json.as_bytes())?;
+    crate::durable::write_atomic(&dir.join("report.json"), json.as_bytes())?;
 
     let mut figs = Vec::new();
     for (case, f) in &suite.figures {
@@ -207,7 +207,7 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
             f.4
         );
     }
-    crate::output::write_atomic(&dir.join("report.md"), md.as_bytes())
+    crate::durable::write_atomic(&dir.join("report.md"), md.as_bytes())
 }
 
 fn fmt_value(v: Real) -> String {

@@ -1,11 +1,10 @@
 //! The `[analysis]` table: the same in a scene (online, inside `sphflume run`) and in an
 //! analysis file (offline, `sphflume analyze ANALYSIS.toml`). Documented field by field in
 //! `docs/analysis_schema.md`.
-use super::grid::{Grid, PointSet};
-use super::interp::{Backend, Method};
+use super::Problem;
+use crate::grid::{Grid, PointSet};
 use crate::kernel::KernelKind;
 use crate::real::Real;
-use crate::scene::Problem;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -279,7 +278,7 @@ impl AnalysisSpec {
             }
         }
         if let Some(h) = self.hdx {
-            let [lo, hi] = crate::scene::ANALYSIS_HDX_RANGE;
+            let [lo, hi] = super::ANALYSIS_HDX_RANGE;
             if !(h.is_finite() && (lo..=hi).contains(&h)) {
                 push(
                     format!("{prefix}.hdx"),
@@ -495,7 +494,7 @@ pub struct InputSpec {
     pub spacing: Option<Real>,
     /// Column mapping for CSV files.
     #[serde(default)]
-    pub columns: super::cloud::ColumnMap,
+    pub columns: ColumnMap,
     /// Time between frames (s) of a series whose files carry no time (`.vtu` or plain CSV
     /// frames matched by a pattern), > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -509,5 +508,77 @@ pub struct InputSpec {
     /// The frame of the coordinates, as in a scene's `[scene.axes]`. Default: the snapshot's
     /// scene, or none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub axes: Option<crate::scene::schema::Axes>,
+    pub axes: Option<super::schema::Axes>,
+}
+
+/// Interpolation order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Shepard-normalised SPH sum (fast, first-order accurate at the surface).
+    #[default]
+    Shepard,
+    /// Linear moving least squares (first-order consistent everywhere it is well posed).
+    FirstOrder,
+}
+
+/// Where candidate particles come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Backend {
+    /// Cells for grids, the tree for scattered points (the benchmark's choice).
+    #[default]
+    Auto,
+    /// Particles binned in cells of one support radius.
+    Cells,
+    /// kiddo k-d tree radius queries.
+    Kiddo,
+}
+
+/// Which columns (or arrays) hold which quantity. Unset entries use the recognised names.
+#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnMap {
+    /// Column of x.
+    pub x: Option<String>,
+    /// Column of z (vertical).
+    pub z: Option<String>,
+    /// Column of u.
+    pub u: Option<String>,
+    /// Column of w.
+    pub w: Option<String>,
+    /// Column of mass.
+    pub mass: Option<String>,
+    /// Column of density.
+    pub rho: Option<String>,
+    /// Column of smoothing length.
+    pub h: Option<String>,
+}
+
+impl ColumnMap {
+    /// Parse `x=Pos.x,z=Pos.z,…` (the CLI's `--columns`).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let mut m = Self::default();
+        for part in text.split(',').filter(|s| !s.trim().is_empty()) {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("--columns: '{part}' is not KEY=COLUMN"))?;
+            let v = Some(v.trim().to_string());
+            match k.trim() {
+                "x" => m.x = v,
+                "z" => m.z = v,
+                "u" => m.u = v,
+                "w" => m.w = v,
+                "mass" => m.mass = v,
+                "rho" => m.rho = v,
+                "h" => m.h = v,
+                other => {
+                    return Err(format!(
+                        "--columns: unknown key '{other}' (allowed: x, z, u, w, mass, rho, h)"
+                    ))
+                }
+            }
+        }
+        Ok(m)
+    }
 }
