@@ -13,10 +13,10 @@
 //! - **free ends**: the ghost zone stops at the normal through the end point.
 
 pub mod ghost;
-pub mod motion;
 pub mod periodic;
-pub mod walls;
-pub mod wavemaker;
+// The walls' geometry, motion laws and paddle theory are the scene's; the ghosts built on
+// them are the boundary condition.
+pub use crate::scene::{motion, walls, wavemaker};
 
 pub use ghost::Ghosts;
 pub use periodic::Periodic;

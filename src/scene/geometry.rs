@@ -4,7 +4,7 @@ use crate::real::{Real, Vec2};
 
 /// The block's particles: its lattice, without the points behind a wall or within Σ/2 of one
 /// when the block is `clip`ped (the nearest wall segment whose foot holds the point decides).
-pub fn fluid_points(block: &Block, spacing: Real, walls: &crate::boundary::WallSet) -> Vec<Vec2> {
+pub fn fluid_points(block: &Block, spacing: Real, walls: &super::walls::WallSet) -> Vec<Vec2> {
     let pts = block_lattice(block, spacing);
     if !block.clip {
         return pts;

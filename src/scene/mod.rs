@@ -1,12 +1,18 @@
 //! Scenes: TOML files under `pipelines/` → validated [`Scene`] → [`Resolved`] (derived h,
-//! particle mass, Δt bounds), which is logged and written beside every output.
+//! particle mass, Δt bounds), which is logged and written beside every output. The scene's
+//! walls as geometry ([`walls`]), their prescribed motion ([`motion`]) and the paddle's wave
+//! theory ([`wavemaker`]) live here too, so that validating a scene needs nothing downstream;
+//! the ghosts built on them are [`crate::boundary`]'s.
 
 pub mod analysis;
 pub mod geometry;
 pub mod initial;
+pub mod motion;
 pub mod resolve;
 pub mod schema;
 pub mod validate;
+pub mod walls;
+pub mod wavemaker;
 
 pub use schema::*;
 pub use validate::Problem;

@@ -1,7 +1,7 @@
 //! Scene validation: every problem is collected, then reported together.
 use super::geometry;
 use super::schema::*;
-use crate::boundary::WallSet;
+use super::walls::WallSet;
 use crate::real::{norm, Real};
 use std::fmt;
 

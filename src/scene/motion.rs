@@ -1,6 +1,6 @@
 //! Prescribed wall motion laws (the moving-wall hook the wave paddle builds on).
+use super::Motion;
 use crate::real::{add, scale, Real, Vec2};
-use crate::scene::Motion;
 use std::f64::consts::PI;
 
 /// Displacement, velocity and acceleration of a rigid translation at time t.
@@ -14,7 +14,7 @@ pub struct Kinematics {
     pub acceleration: Vec2,
 }
 
-pub use crate::scene::PISTON_G;
+pub use super::PISTON_G;
 
 /// Kinematics of `motion` at `t`; `None` is a fixed wall.
 pub fn kinematics(motion: Option<&Motion>, t: Real) -> Kinematics {
@@ -113,7 +113,7 @@ mod tests {
             direction: [1.0, 0.0],
             second_order: false,
         };
-        let s = crate::boundary::wavemaker::piston_stroke(0.10, 2.0, 0.8, PISTON_G);
+        let s = crate::scene::wavemaker::piston_stroke(0.10, 2.0, 0.8, PISTON_G);
         // Quarter period after the ramp (t = 6.5 s): the crest of the sine.
         let k = kinematics(Some(&m), 6.5);
         assert!((k.displacement[0] - 0.5 * s).abs() < 1e-15 && k.displacement[1] == 0.0);
@@ -133,7 +133,7 @@ mod tests {
             direction: [1.0, 0.0],
             second_order,
         };
-        let x2 = crate::boundary::wavemaker::madsen_second_order_amplitude(0.1, 2.0, 0.8, PISTON_G);
+        let x2 = crate::scene::wavemaker::madsen_second_order_amplitude(0.1, 2.0, 0.8, PISTON_G);
         for &t in &[1.0, 6.3, 7.1, 9.75] {
             let (a, b) = (
                 kinematics(Some(&mk(false)), t),

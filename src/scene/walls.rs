@@ -1,7 +1,7 @@
 //! Wall segments, their ghost zones and corners.
 use super::motion::{kinematics, Kinematics};
+use super::{Wall, WallCondition};
 use crate::real::{add, cross, dot, norm, scale, sub, Real, Vec2};
-use crate::scene::{Wall, WallCondition};
 
 /// One straight wall segment from `a` to `b` (rest position), fluid on the left.
 #[derive(Debug, Clone)]
@@ -40,7 +40,7 @@ pub struct Corner {
     /// The wall whose motion the vertex follows (a paddle crossing a fixed bed: the paddle).
     pub moves_with: usize,
     /// cos 2δ, δ the turn between the two segments (π minus the interior angle): the factor
-    /// on a corner ghost's free-slip velocity across its mirror normal ([`super::ghost`]).
+    /// on a corner ghost's free-slip velocity across its mirror normal ([`crate::boundary::ghost`]).
     pub across: Real,
 }
 
