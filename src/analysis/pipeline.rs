@@ -30,8 +30,8 @@ use super::layouts::{
     write_mean_surface_nc, write_phase_nc, Layout,
 };
 pub use crate::output::cf::FileMeta;
-#[cfg(feature = "netcdf")]
 use crate::output::figures::SurfaceCurve;
+#[cfg(feature = "netcdf")]
 use crate::output::netcdf::{meta_of, NcFile};
 
 /// Errors of the analysis stage.

@@ -125,24 +125,104 @@ pub fn load(path: Option<&Path>, sets: &[String]) -> Result<Resolved, SceneError
     from_str(&name, &text, sets)
 }
 
+/// Scenes the binary carries, by file name: what an embedded scene's `extends` can name.
+const EMBEDDED: &[(&str, &str)] = &[(
+    "plunging_breaker.toml",
+    include_str!("../../pipelines/plunging_breaker.toml"),
+)];
+
+/// The scene a top-level `extends = "FILE"` names, merged under `table`: FILE is read beside
+/// the scene file `name` (or, for a scene without a file, among [`EMBEDDED`]), its own
+/// `extends` followed, and every table of `table` merged key by key over it; any other value,
+/// an array of tables (`[[walls]]`) among them, replaces the base's whole.
+fn extend(name: &str, table: toml::Table, depth: usize) -> Result<toml::Table, SceneError> {
+    let mut table = table;
+    let Some(base) = table.remove("extends") else {
+        return Ok(table);
+    };
+    let bad = |message: String| SceneError::Parse {
+        path: name.to_string(),
+        message,
+    };
+    let toml::Value::String(file) = base else {
+        return Err(bad(format!(
+            "extends = {base}: allowed the file name of a scene, as a string"
+        )));
+    };
+    if depth >= 8 {
+        return Err(bad(format!(
+            "extends = \"{file}\": allowed a chain of at most 8 scenes (a scene extends itself?)"
+        )));
+    }
+    let (base_name, text) = if Path::new(name).is_file() {
+        let p = Path::new(name)
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&file);
+        let text = std::fs::read_to_string(&p).map_err(|e| {
+            bad(format!(
+                "extends = \"{file}\": cannot read {}: {e} (a path relative to this scene's folder)",
+                p.display()
+            ))
+        })?;
+        (p.display().to_string(), text)
+    } else {
+        let key = Path::new(&file).file_name().and_then(|f| f.to_str());
+        let Some((f, t)) = EMBEDDED.iter().find(|(f, _)| Some(*f) == key) else {
+            let carried: Vec<_> = EMBEDDED.iter().map(|e| e.0).collect();
+            return Err(bad(format!(
+                "extends = \"{file}\": a scene without a file extends one the binary carries ({})",
+                carried.join(", ")
+            )));
+        };
+        (format!("<embedded pipelines/{f}>"), t.to_string())
+    };
+    let parsed: toml::Table = toml::from_str(&text).map_err(|e| SceneError::Parse {
+        path: base_name.clone(),
+        message: describe(&text, &e),
+    })?;
+    let mut merged = extend(&base_name, parsed, depth + 1)?;
+    merge(&mut merged, table);
+    Ok(merged)
+}
+
+/// `over` merged into `base`: tables key by key, any other value replacing the base's.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
 /// Parse, override, validate and resolve scene text; `name` is used in messages.
 pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, SceneError> {
     let parse_err = |message: String| SceneError::Parse {
         path: name.to_string(),
         message,
     };
-    let scene: Scene = if sets.is_empty() {
+    let extends = text.lines().any(|l| l.trim_start().starts_with("extends"));
+    let scene: Scene = if sets.is_empty() && !extends {
         toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?
     } else {
-        let mut table: toml::Table =
-            toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?;
+        let table: toml::Table = toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?;
+        let mut table = extend(name, table, 0)?;
         for s in sets {
             apply_set(&mut table, s)?;
         }
         // Through text again, so that an error has a position to name the field by.
         let merged = toml::to_string(&table).map_err(|e| parse_err(e.to_string()))?;
-        toml::from_str(&merged)
-            .map_err(|e| parse_err(format!("after --set overrides: {}", describe(&merged, &e))))?
+        toml::from_str(&merged).map_err(|e| {
+            let after = if extends {
+                "merged with its base"
+            } else {
+                "after --set overrides"
+            };
+            parse_err(format!("{after}: {}", describe(&merged, &e)))
+        })?
     };
     let facts = validate::validate(&scene).map_err(|problems| SceneError::Invalid {
         path: name.to_string(),
@@ -267,5 +347,69 @@ fn set_path(cur: &mut toml::Value, parts: &[&str], value: toml::Value) -> Result
         Ok(())
     } else {
         set_path(slot, rest, value)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene_text(r: &Resolved) -> String {
+        toml::to_string(&r.scene).expect("a resolved scene serialises")
+    }
+
+    /// The embedded quick start is the reference scene with exactly the keys it names set:
+    /// `extends` merges tables key by key and keeps the base's arrays of tables (walls,
+    /// grids, profiles) that the extending file does not name.
+    #[test]
+    fn the_quick_start_is_the_reference_scene_with_its_overrides() {
+        let quick = from_str(DEFAULT_SCENE_NAME, DEFAULT_SCENE, &[]).unwrap();
+        let sets: Vec<String> = [
+            "scene.name=\"quickstart\"",
+            "scene.description=\"Quick start: the plunging breaker at Σ = 0.04 m for 30 s\"",
+            "fluid.spacing=0.04",
+            "time.end=30.0",
+            "output.interval=1.0",
+            "analysis.instantaneous_every=20",
+            "analysis.average.start=10.0",
+            "analysis.average.periods=10",
+            "analysis.surface.detect_after=10.0",
+        ]
+        .map(String::from)
+        .to_vec();
+        let reference = from_str("plunging_breaker", EMBEDDED[0].1, &sets).unwrap();
+        assert_eq!(scene_text(&quick), scene_text(&reference));
+        assert_eq!(quick.scene.walls.len(), 2);
+    }
+
+    /// An array of tables in the extending file replaces the base's whole; a missing base,
+    /// a base of the wrong type and a chain that never ends are errors naming `extends`.
+    #[test]
+    fn extends_replaces_arrays_and_names_a_bad_base() {
+        let dir = std::env::temp_dir().join(format!("sphflume-extends-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let base = dir.join("base.toml");
+        std::fs::write(&base, EMBEDDED[0].1).unwrap();
+        let child = dir.join("child.toml");
+        let one_wall = "extends = \"base.toml\"\n[[walls]]\nname = \"box\"\npoints = [[20.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [20.0, -1.0]]\n";
+        std::fs::write(&child, one_wall).unwrap();
+        let table: toml::Table = toml::from_str(one_wall).unwrap();
+        let merged = extend(&child.display().to_string(), table, 0).unwrap();
+        assert_eq!(merged["walls"].as_array().map(Vec::len), Some(1));
+        assert_eq!(merged["scene"]["name"].as_str(), Some("plunging_breaker"));
+        for (text, what) in [
+            ("extends = \"missing.toml\"\n", "missing.toml"),
+            ("extends = 3\n", "extends = 3"),
+            ("extends = \"child.toml\"\n", "at most 8"),
+        ] {
+            std::fs::write(&child, text).unwrap();
+            let e = load(Some(&child), &[]).unwrap_err().to_string();
+            assert!(e.contains("extends") && e.contains(what), "{e}");
+        }
+        let e = from_str("<text>", "extends = \"nowhere.toml\"\n", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("plunging_breaker.toml"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

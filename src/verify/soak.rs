@@ -94,7 +94,15 @@ fn soak_in(
     ctx: &Ctx,
 ) -> Result<(Vec<String>, usize, Vec<u64>), String> {
     let scene = base.join("soak.toml");
-    std::fs::write(&scene, crate::scene::DEFAULT_SCENE).map_err(|e| e.to_string())?;
+    // The quick start merged with the scene it extends: a file that stands alone.
+    let quick = crate::scene::from_str(
+        crate::scene::DEFAULT_SCENE_NAME,
+        crate::scene::DEFAULT_SCENE,
+        &[],
+    )
+    .map_err(|e| e.to_string())?;
+    let text = toml::to_string(&quick.scene).map_err(|e| e.to_string())?;
+    std::fs::write(&scene, text).map_err(|e| e.to_string())?;
     let fresh = |out: &Path| {
         let mut c = Command::new(bin);
         c.args(["-q", "run"]).arg(&scene).arg("--out").arg(out);
