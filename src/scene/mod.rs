@@ -135,8 +135,7 @@ const EMBEDDED: &[(&str, &str)] = &[(
 /// the scene file `name` (or, for a scene without a file, among [`EMBEDDED`]), its own
 /// `extends` followed, and every table of `table` merged key by key over it; any other value,
 /// an array of tables (`[[walls]]`) among them, replaces the base's whole.
-fn extend(name: &str, table: toml::Table, depth: usize) -> Result<toml::Table, SceneError> {
-    let mut table = table;
+fn extend(name: &str, mut table: toml::Table, depth: usize) -> Result<toml::Table, SceneError> {
     let Some(base) = table.remove("extends") else {
         return Ok(table);
     };
@@ -204,11 +203,11 @@ pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, Sce
         path: name.to_string(),
         message,
     };
-    let extends = text.lines().any(|l| l.trim_start().starts_with("extends"));
+    let table: toml::Table = toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?;
+    let extends = table.contains_key("extends");
     let scene: Scene = if sets.is_empty() && !extends {
         toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?
     } else {
-        let table: toml::Table = toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?;
         let mut table = extend(name, table, 0)?;
         for s in sets {
             apply_set(&mut table, s)?;
