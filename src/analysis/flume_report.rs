@@ -27,8 +27,8 @@ pub struct FlumeReport {
     /// (c) (x, d, H, H_shoaling, H_incident, K_r) on the slope up to breaking; the last two
     /// from the two-gauge separation of the first harmonic (NaN where no pair serves).
     pub shoaling: Vec<[Real; 6]>,
-    /// (d) breaker: x_b, depth, H_b, Iribarren number, type.
-    pub breaker: Option<(Real, Real, Real, Real, String)>,
+    /// (d) the first breaker at the gauges.
+    pub breaker: Option<Breaker>,
     /// (d) the tracked event: overturning and splash-down times and places.
     pub event: Option<crate::analysis::surface::BreakingEvent>,
     /// Every breaker with a splash-down (`analysis/summary.json`), the first included.
@@ -38,9 +38,28 @@ pub struct FlumeReport {
     pub section0_vorticity: Vec<Band>,
     /// The kernel coverage at which a grid node counts as wet in a sample.
     pub coverage_min: Real,
-    /// (f) Figs. 8, 10 and 11 in numbers, over the reach [`REACH`]: the frames before, during
-    /// and after splash-down, then the time-mean flow.
+    /// The scene's `[report]` sections (Section 0 first; empty without the table).
+    pub sections: Vec<Real>,
+    /// The scene's `[report]` reach (m).
+    pub reach: Option<[Real; 2]>,
+    /// (f) Figs. 8, 10 and 11 in numbers, over `reach`: the frames before, during and after
+    /// splash-down, then the time-mean flow.
     pub surface: Vec<SurfaceRow>,
+}
+
+/// (d) The first breaker: where it overturns and how it breaks.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Breaker {
+    /// Overturning x (m).
+    pub x: Real,
+    /// Still-water depth there (m).
+    pub depth: Real,
+    /// H at the last gauge before it (m).
+    pub height: Real,
+    /// Iribarren number ξ_b = tan β / √(H_b/L0).
+    pub iribarren: Real,
+    /// Battjes' (1974) type: spilling, plunging, surging/collapsing.
+    pub kind: &'static str,
 }
 
 /// Where along the reach the surface-parallel velocity and its convective acceleration peak,
@@ -60,10 +79,6 @@ pub struct SurfaceRow {
     /// Smallest and largest ω at nodes with kernel coverage ≥ 1/2 (1/s).
     pub omega: Option<[Real; 2]>,
 }
-
-/// The reach of the (f) numbers (m): Section 0 (14.6 m) and the paper's break point (14.9 m)
-/// with 0.6 m either side, where the paper reads its Figs. 10–11 peaks (14.57–15.07 m).
-pub const REACH: [Real; 2] = [14.0, 15.5];
 
 /// The variables `names` of `f`, all read as reals; None if one is missing.
 #[cfg(feature = "netcdf")]
@@ -104,10 +119,10 @@ const LINE_VARS: [&str; 3] = ["x", "us", "conv"];
 /// [`SurfaceRow`]s from `analysis/breaking.nc` (the splash-down frames) and the finest
 /// `analysis/mean_*.nc` that holds a mean surface line.
 #[cfg(feature = "netcdf")]
-fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
+fn surface_rows(dir: &Path, reach: [Real; 2]) -> Vec<SurfaceRow> {
     let row =
         |label: String, time, sx: &[Real], us: &[Real], conv: &[Real], om: Option<[Real; 2]>| {
-            let e = crate::analysis::surface::LineExtremes::of(sx, us, conv, REACH);
+            let e = crate::analysis::surface::LineExtremes::of(sx, us, conv, reach);
             SurfaceRow {
                 label,
                 time,
@@ -122,7 +137,7 @@ fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
         let nx = gx.len();
         let v: Vec<Real> = (0..om.len())
             .filter(|&n| {
-                (REACH[0]..=REACH[1]).contains(&gx[n % nx]) && cov[n] >= 0.5 && om[n].is_finite()
+                (reach[0]..=reach[1]).contains(&gx[n % nx]) && cov[n] >= 0.5 && om[n].is_finite()
             })
             .map(|n| om[n])
             .collect();
@@ -179,9 +194,6 @@ fn surface_rows(dir: &Path) -> Vec<SurfaceRow> {
     rows.extend(best.map(|(_, r)| r));
     rows
 }
-
-/// Section 0 of the paper (x = 14.6 m).
-const SECTION0_X: Real = 14.6;
 
 /// The fields of one mean grid that the Fig. 7 bands need (node n = k·nx + i).
 struct MeanGrid {
@@ -519,17 +531,28 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         } else {
             "surging/collapsing"
         };
-        Some((xb, db, hb, xi, kind.to_string()))
+        Some(Breaker {
+            x: xb,
+            depth: db,
+            height: hb,
+            iribarren: xi,
+            kind,
+        })
     });
     let analysis = r.scene.analysis.as_ref();
     let periods = analysis
         .and_then(|a| a.average.as_ref())
         .map_or(1, |a| a.periods);
-    let section0_vorticity = section_vorticity(dir, SECTION0_X, level, periods as Real, |x| {
-        bed(&r, x, level)
+    let (sections, reach) = r
+        .scene
+        .report
+        .as_ref()
+        .map_or((Vec::new(), None), |p| (p.sections.clone(), Some(p.reach)));
+    let section0_vorticity = sections.first().map_or(Vec::new(), |&x0| {
+        section_vorticity(dir, x0, level, periods as Real, |x| bed(&r, x, level))
     });
     let coverage_min = analysis.map_or(0.0, |a| a.coverage_min);
-    let surface = surface_rows(dir);
+    let surface = reach.map_or(Vec::new(), |reach| surface_rows(dir, reach));
     Ok(FlumeReport {
         gauges,
         window,
@@ -542,6 +565,8 @@ pub fn build(dir: &Path) -> Result<FlumeReport, String> {
         breakers,
         section0_vorticity,
         coverage_min,
+        sections,
+        reach,
         surface,
     })
 }
@@ -742,10 +767,11 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
         "\n## (d) The breaker (paper: x ≈ 14.9 m, d ≈ 0.11 m, ξ_b = 0.71, plunging)\n"
     );
     match &rep.breaker {
-        Some((xb, db, hb, xi, kind)) => {
+        Some(b) => {
             let _ = writeln!(
                 md,
-                "first overturning at x = {xb:.3} m, depth {db:.3} m; H_b (last gauge before it) = {hb:.4} m; ξ_b = {xi:.3}: {kind}\n"
+                "first overturning at x = {:.3} m, depth {:.3} m; H_b (last gauge before it) = {:.4} m; ξ_b = {:.3}: {}\n",
+                b.x, b.depth, b.height, b.iribarren, b.kind
             );
         }
         None => {
@@ -788,7 +814,18 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
     }
     breakers_table(&mut md, &rep.breakers, rep.window);
     let _ = writeln!(md, "## (e) Crest heights at the sections, by resolution\n");
-    md.push_str("| run | Σ (m) | particles | wall time (s) | x = 12.46 | 13.66 | 14.5 | 14.6 |\n|---|---|---|---|---|---|---|---|\n");
+    // The sections shoreward last, as along the flume.
+    let mut at = rep.sections.clone();
+    at.sort_by(Real::total_cmp);
+    let _ = writeln!(
+        md,
+        "| run | Σ (m) | particles | wall time (s) | {} |\n|---|---|---|---|{}",
+        at.iter()
+            .map(|x| format!("x = {x}"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(at.len())
+    );
     for d in std::iter::once(dir.to_path_buf()).chain(others.iter().cloned()) {
         let stats: RunStats = std::fs::read_to_string(d.join("run.json"))
             .ok()
@@ -805,7 +842,7 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
                     .and_then(|(_, s)| s.map(|s| format!("{:.4}", s.crest)))
             })
         };
-        let cells: Vec<String> = [12.46, 13.66, 14.5, 14.6]
+        let cells: Vec<String> = at
             .iter()
             .map(|&x| crest(x).unwrap_or_else(|| "—".into()))
             .collect();
@@ -824,7 +861,8 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
     if !rep.section0_vorticity.is_empty() {
         let _ = writeln!(
             md,
-            "ω = ∂U/∂z − ∂V/∂x of the time-mean flow at the paper's Fig. 7 measuring points: the ten verticals 1–10 cm onshore of Section 0 (x = {SECTION0_X} m), from the still-water level down (the paper samples from still water down, so its top 4 cm lie between the troughs and still water and are read while wet); wet-conditional means, a node wet in a sample where its kernel coverage is ≥ {:.2}, counted where it is wet in at least as many samples as the window has waves, and ω taken from the means of those nodes only (one-sided at the top). The paper (Fig. 7): a positive background of 0–3 s⁻¹ with local maxima near 7 s⁻¹ in the upper column, negative values down to about −4 s⁻¹ near the bed.\n\n| band | z of the nodes (m) | min (1/s) | median (1/s) | max (1/s) |\n|---|---|---|---|---|",
+            "ω = ∂U/∂z − ∂V/∂x of the time-mean flow at the paper's Fig. 7 measuring points: the ten verticals 1–10 cm onshore of Section 0 (x = {} m), from the still-water level down (the paper samples from still water down, so its top 4 cm lie between the troughs and still water and are read while wet); wet-conditional means, a node wet in a sample where its kernel coverage is ≥ {:.2}, counted where it is wet in at least as many samples as the window has waves, and ω taken from the means of those nodes only (one-sided at the top). The paper (Fig. 7): a positive background of 0–3 s⁻¹ with local maxima near 7 s⁻¹ in the upper column, negative values down to about −4 s⁻¹ near the bed.\n\n| band | z of the nodes (m) | min (1/s) | median (1/s) | max (1/s) |\n|---|---|---|---|---|",
+            rep.sections[0],
             rep.coverage_min
         );
         for (name, zr, [lo, med, hi]) in &rep.section0_vorticity {
@@ -836,11 +874,11 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
         }
         md.push('\n');
     }
-    if !rep.surface.is_empty() {
+    if let (false, Some(reach)) = (rep.surface.is_empty(), rep.reach) {
         let _ = writeln!(
             md,
             "Along the free surface of the reach x = {:.1}–{:.1} m (Figs. 8, 10, 11): where Uₛ peaks and is least, the strongest convective deceleration (most negative Uₛ∂Uₛ/∂s) and the range of ω at nodes with kernel coverage ≥ 1/2. The paper: during splash-down the deceleration peaks at x = 14.6 m, Uₛ at 14.57 m, least Uₛ at 14.7 m; after it 15.0, 14.98 and 15.07 m; in the time mean (Fig. 11) the deceleration peaks 3 cm onshore of Section 0 (14.63 m).\n\n| frame | t (s) | Uₛ max: x (m), value (m/s) | Uₛ min: x (m), value (m/s) | deceleration: x (m), Uₛ∂Uₛ/∂s (m/s²) | ω min, max (1/s) |\n|---|---|---|---|---|---|",
-            REACH[0], REACH[1]
+            reach[0], reach[1]
         );
         let pair = |p: Option<[Real; 2]>, d: usize| {
             p.map_or("—".to_string(), |[a, b]| {

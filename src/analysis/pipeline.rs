@@ -1221,7 +1221,7 @@ impl Written {
 }
 
 /// The main surface of `lines` analysed along s with the `[analysis.surface]` settings
-/// (step: the grid's dx; smoothing: 2h by default); `sample` gives (U, V) at points.
+/// (`AlongSettings::resolve`); `sample` gives (U, V) at points.
 fn trace(
     spec: &super::spec::SurfaceSpec,
     h: Real,
@@ -1230,13 +1230,7 @@ fn trace(
     sample: impl Fn(&[Vec2]) -> Vec<Vec2>,
 ) -> Option<SurfaceLine> {
     let main = surface::main_surface(lines)?;
-    let smoothing = spec.smoothing.unwrap_or(2.0 * h);
-    let set = surface::AlongSettings {
-        ds: spec.ds.unwrap_or(g.spacing[0]),
-        depth: spec.depth,
-        smoothing,
-        us_smoothing: spec.us_smoothing.unwrap_or(smoothing),
-    };
+    let set = surface::AlongSettings::resolve(spec, h, g.spacing[0]);
     Some(surface::along(&main, &set, sample))
 }
 

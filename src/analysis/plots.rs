@@ -217,9 +217,19 @@ pub fn redraw(dir: &Path) -> Result<Vec<PathBuf>, String> {
             (var(&f, "time_actual"), var(&f, "x"), var(&f, "eta"))
         {
             let ns = x.len().max(1);
-            // The paper's sections where the file has them, else every fifth gauge.
+            // The scene's `[report]` sections where the file has gauges there, else every fifth
+            // gauge.
+            let sections: Vec<Real> = std::fs::read_to_string(dir.join("resolved.toml"))
+                .ok()
+                .and_then(|t| toml::from_str::<crate::scene::Resolved>(&t).ok())
+                .and_then(|r| r.scene.report)
+                .map_or(Vec::new(), |r| {
+                    let mut v = r.sections;
+                    v.sort_by(Real::total_cmp);
+                    v
+                });
             let picked: Vec<usize> = {
-                let at: Vec<usize> = [12.46, 13.66, 14.5, 14.6]
+                let at: Vec<usize> = sections
                     .iter()
                     .filter_map(|s| x.iter().position(|g| (g - s).abs() < 1e-9))
                     .collect();

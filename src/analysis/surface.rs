@@ -232,19 +232,6 @@ pub fn resample(points: &[Vec2], ds: Real) -> (Vec<Real>, Vec<Vec2>) {
     (s_out, p_out)
 }
 
-/// Tangent angle θ (rad, from the +x axis, counter-clockwise) at every point, by central
-/// differences (one-sided at the ends).
-pub fn tangent_angles(p: &[Vec2]) -> Vec<Real> {
-    let n = p.len();
-    (0..n)
-        .map(|k| {
-            let a = p[k.saturating_sub(1)];
-            let b = p[(k + 1).min(n - 1)];
-            (b[1] - a[1]).atan2(b[0] - a[0])
-        })
-        .collect()
-}
-
 /// d f/ds by central differences on a non-uniform s (one-sided at the ends).
 pub fn derivative(s: &[Real], f: &[Real]) -> Vec<Real> {
     let n = s.len();
@@ -299,32 +286,89 @@ impl SurfaceLine {
     }
 }
 
-/// Gaussian smoothing of `f` along s with standard deviation `sigma` (truncated at 3σ,
-/// renormalised near the ends); `sigma` ≤ 0 returns `f`.
-pub fn smooth_along(s: &[Real], f: &[Real], sigma: Real) -> Vec<Real> {
-    if sigma <= 0.0 {
-        return f.to_vec();
-    }
+/// Gaussian-weighted local polynomial fit of `f` along `s` (degree `degree`, 0–3; σ = `sigma`,
+/// truncated at 3σ): the fitted value and slope at every sample. A Gaussian average is the
+/// degree-0 case; a cubic keeps a peak's height and a slope's amplitude to O(σ⁴) where the
+/// average loses them at O(σ²), so it can average the particles' Σ-scale roughness over a
+/// wider window (Savitzky & Golay 1964, on a non-uniform s). Non-finite samples take no part
+/// in any fit (a NaN sample's own value and slope come from its neighbours); a window with
+/// fewer finite samples than the degree needs gives NaN.
+pub fn local_fit(s: &[Real], f: &[Real], sigma: Real, degree: usize) -> (Vec<Real>, Vec<Real>) {
     let n = s.len();
-    let mut out = vec![0.0; n];
+    let m = degree.min(3) + 1;
+    let (mut val, mut slope) = (vec![Real::NAN; n], vec![Real::NAN; n]);
+    if sigma <= 0.0 {
+        return (f.to_vec(), derivative(s, f));
+    }
     let mut lo = 0;
     for k in 0..n {
         while s[k] - s[lo] > 3.0 * sigma {
             lo += 1;
         }
-        let (mut a, mut b) = (0.0, 0.0);
+        // Normal equations in the scaled offset t = (s − s_k)/σ.
+        let mut a = [[0.0; 4]; 4];
+        let mut b = [0.0; 4];
+        let mut used = 0;
         let mut j = lo;
         while j < n && s[j] - s[k] <= 3.0 * sigma {
             if f[j].is_finite() {
-                let wgt = (-0.5 * ((s[j] - s[k]) / sigma).powi(2)).exp();
-                a += wgt * f[j];
-                b += wgt;
+                let t = (s[j] - s[k]) / sigma;
+                let w = (-0.5 * t * t).exp();
+                let mut pw = [1.0; 7];
+                for q in 1..7 {
+                    pw[q] = pw[q - 1] * t;
+                }
+                for p in 0..m {
+                    b[p] += w * pw[p] * f[j];
+                    for q in 0..m {
+                        a[p][q] += w * pw[p + q];
+                    }
+                }
+                used += 1;
             }
             j += 1;
         }
-        out[k] = if b > 0.0 { a / b } else { Real::NAN };
+        if used < m {
+            continue;
+        }
+        if let Some(c) = solve(&mut a, &mut b, m) {
+            val[k] = c[0];
+            slope[k] = if m > 1 { c[1] / sigma } else { Real::NAN };
+        }
     }
-    out
+    if m == 1 {
+        slope = derivative(s, &val);
+    }
+    (val, slope)
+}
+
+/// Gaussian elimination with partial pivoting on the leading m×m block; None if singular.
+fn solve(a: &mut [[Real; 4]; 4], b: &mut [Real; 4], m: usize) -> Option<[Real; 4]> {
+    let scale = (0..m).map(|p| a[p][p].abs()).fold(0.0, Real::max);
+    for c in 0..m {
+        let p = (c..m).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if a[p][c].abs() <= 1e-12 * scale {
+            return None;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..m {
+            let q = a[r][c] / a[c][c];
+            for cc in c..m {
+                a[r][cc] -= q * a[c][cc];
+            }
+            b[r] -= q * b[c];
+        }
+    }
+    let mut x = [0.0; 4];
+    for r in (0..m).rev() {
+        let mut v = b[r];
+        for cc in r + 1..m {
+            v -= a[r][cc] * x[cc];
+        }
+        x[r] = v / a[r][r];
+    }
+    Some(x)
 }
 
 /// How the line is smoothed and its angle found.
@@ -334,38 +378,49 @@ pub struct AlongSettings {
     pub ds: Real,
     /// Depth below the surface, along the inward normal, where U, V are sampled (m).
     pub depth: Real,
-    /// Gaussian σ (m) of the line's geometry along s: the particle lattice makes the contour
-    /// rough at the scale of Σ.
+    /// σ (m) of the local fit of the line's geometry along s: the particle lattice makes the
+    /// contour rough at the scale of Σ, and θ is its slope.
     pub smoothing: Real,
-    /// Gaussian σ (m) of Uₛ along s; 0: none (the interpolated velocity is already a kernel
-    /// average over h; smoothing it again flattens sharp features such as a crest's, but
-    /// without it the θ noise of the contour reaches ∂Uₛ/∂s).
+    /// σ (m) of the local fit of Uₛ along s; 0: none (the interpolated velocity is already a
+    /// kernel average over h).
     pub us_smoothing: Real,
+    /// Degree of the local polynomial fits (0: a Gaussian average; 3: a local cubic).
+    pub degree: usize,
 }
 
-/// Analyse `surface` (ordered, x increasing from its start): resample at `ds`, smooth the
-/// geometry along s (the particle lattice makes the contour rough at the scale of Σ, and θ
-/// is a derivative of it), measure s again along the smoothed line (the raw contour's
-/// roughness makes it longer and would shrink every ∂/∂s), θ, sample velocities at `depth`
-/// below the line with `sample` (points → (U, V)), Uₛ (smoothed by `us_smoothing`), ∂Uₛ/∂s,
-/// Uₛ∂Uₛ/∂s.
+impl AlongSettings {
+    /// The settings of `[analysis.surface]` on a grid of step `dx` for particles of smoothing
+    /// length `h`. The defaults: local cubic fits (a cubic's slope is biased at O(σ⁴) where a
+    /// Gaussian average's is at O(σ²)), σ = 3h for the geometry, the narrowest that brings θ
+    /// on an Airy wave within 0.01 rad, and σ = h/2 for Uₛ (at least `ds`, so that a cubic
+    /// sees seven samples), which keeps a 20 cm wide crest peak and its deceleration within
+    /// 10 % (docs/analysis_schema.md has the measurements).
+    pub fn resolve(spec: &crate::scene::analysis::SurfaceSpec, h: Real, dx: Real) -> Self {
+        let ds = spec.ds.unwrap_or(dx);
+        Self {
+            ds,
+            depth: spec.depth,
+            smoothing: spec.smoothing.unwrap_or(3.0 * h),
+            us_smoothing: spec.us_smoothing.unwrap_or((0.5 * h).max(ds)),
+            degree: spec.fit_degree,
+        }
+    }
+}
+
+/// Analyse `surface` (ordered, x increasing from its start): resample at `ds`, fit the
+/// geometry locally along s (value and slope: θ is the fitted slope's angle), measure s again
+/// along the fitted line (the raw contour's roughness makes it longer and would shrink every
+/// ∂/∂s), sample velocities at `depth` below the line with `sample` (points → (U, V)), Uₛ and
+/// ∂Uₛ/∂s from a local fit of Uₛ along s, Uₛ∂Uₛ/∂s.
 pub fn along(
     surface: &[Vec2],
     set: &AlongSettings,
     sample: impl Fn(&[Vec2]) -> Vec<Vec2>,
 ) -> SurfaceLine {
-    let (ds, depth, smoothing) = (set.ds, set.depth, set.smoothing);
-    let (s_raw, raw) = resample(surface, ds);
-    let xs = smooth_along(
-        &s_raw,
-        &raw.iter().map(|p| p[0]).collect::<Vec<_>>(),
-        smoothing,
-    );
-    let zs = smooth_along(
-        &s_raw,
-        &raw.iter().map(|p| p[1]).collect::<Vec<_>>(),
-        smoothing,
-    );
+    let (s_raw, raw) = resample(surface, set.ds);
+    let coord = |i: usize| raw.iter().map(|p| p[i]).collect::<Vec<_>>();
+    let (xs, dx) = local_fit(&s_raw, &coord(0), set.smoothing, set.degree);
+    let (zs, dz) = local_fit(&s_raw, &coord(1), set.smoothing, set.degree);
     let points: Vec<Vec2> = xs.iter().zip(&zs).map(|(&x, &z)| [x, z]).collect();
     let mut s = Vec::with_capacity(points.len());
     for (k, p) in points.iter().enumerate() {
@@ -375,12 +430,12 @@ pub fn along(
             s[k - 1] + dist(points[k - 1], *p)
         });
     }
-    let theta = tangent_angles(&points);
+    let theta: Vec<Real> = dz.iter().zip(&dx).map(|(z, x)| z.atan2(*x)).collect();
     // Water is on the right of the direction of travel: inward normal (sin θ, −cos θ).
     let sample_points: Vec<Vec2> = points
         .iter()
         .zip(&theta)
-        .map(|(p, t)| [p[0] + depth * t.sin(), p[1] - depth * t.cos()])
+        .map(|(p, t)| [p[0] + set.depth * t.sin(), p[1] - set.depth * t.cos()])
         .collect();
     let uv = sample(&sample_points);
     let u: Vec<Real> = uv.iter().map(|v| v[0]).collect();
@@ -388,8 +443,7 @@ pub fn along(
     let us_raw: Vec<Real> = (0..points.len())
         .map(|k| u[k] * theta[k].cos() + w[k] * theta[k].sin())
         .collect();
-    let us = smooth_along(&s, &us_raw, set.us_smoothing);
-    let dus_ds = derivative(&s, &us);
+    let (us, dus_ds) = local_fit(&s, &us_raw, set.us_smoothing, set.degree);
     let conv = us.iter().zip(&dus_ds).map(|(a, b)| a * b).collect();
     SurfaceLine {
         s,
@@ -694,6 +748,58 @@ pub fn bilinear(grid: &Grid, f: &[Real], p: Vec2) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A cubic fit reproduces a cubic exactly, value and slope, on an uneven s and at the ends
+    /// where the window is one-sided; a sample that is NaN is left out, not spread. Degree 0 is
+    /// the Gaussian average: a linear f keeps its value only where the window is symmetric.
+    #[test]
+    fn local_fits_reproduce_their_degree_and_skip_nan() {
+        let s: Vec<Real> = (0..60)
+            .map(|i| 0.01 * i as Real + 0.003 * (i % 3) as Real)
+            .collect();
+        let f = |x: Real| 0.2 - x + 3.0 * x * x - 2.0 * x * x * x;
+        let df = |x: Real| -1.0 + 6.0 * x - 6.0 * x * x;
+        let mut v: Vec<Real> = s.iter().map(|&x| f(x)).collect();
+        v[30] = Real::NAN;
+        let (val, slope) = local_fit(&s, &v, 0.05, 3);
+        for k in 0..s.len() {
+            assert!((val[k] - f(s[k])).abs() < 1e-9, "value at {k}: {}", val[k]);
+            assert!(
+                (slope[k] - df(s[k])).abs() < 1e-7,
+                "slope at {k}: {}",
+                slope[k]
+            );
+        }
+        let lin: Vec<Real> = s.iter().map(|&x| 1.0 + 2.0 * x).collect();
+        let (avg, _) = local_fit(&s, &lin, 0.05, 0);
+        assert!(
+            (avg[0] - lin[0]).abs() > 0.05,
+            "a one-sided average is biased"
+        );
+        let mid = (0..s.len())
+            .filter(|&k| (s[k] - 0.3).abs() < 0.006)
+            .collect::<Vec<_>>();
+        assert!(mid.iter().all(|&k| (avg[k] - lin[k]).abs() < 0.01));
+        // A sinusoid of 0.26 m wavelength (a Uₛ peak and its least value 0.13 m apart, as in
+        // De Padova et al.'s Fig. 10 at splash-down) sampled every 5 mm: the cubic of the Uₛ
+        // default at Σ = 0.02 m (σ = h/2 = 0.015 m) keeps 99 % of its amplitude, a Gaussian
+        // average of σ = 2h = 0.06 m exp(−(kσ)²/2) = 35 % of it.
+        let k = 2.0 * std::f64::consts::PI / 0.26;
+        let xs: Vec<Real> = (0..400).map(|i| 0.005 * i as Real).collect();
+        let wave: Vec<Real> = xs.iter().map(|x| (k * x).cos()).collect();
+        let amp = |v: &[Real]| v[150..250].iter().fold(0.0, |m: Real, x| m.max(x.abs()));
+        let kept = amp(&local_fit(&xs, &wave, 0.015, 3).0);
+        assert!(kept > 0.99, "cubic keeps {kept}");
+        let gauss = amp(&local_fit(&xs, &wave, 0.06, 0).0);
+        let expect = (-0.5 * (k * 0.06).powi(2)).exp();
+        assert!(
+            (gauss - expect).abs() < 0.01,
+            "Gaussian keeps {gauss}, theory {expect}"
+        );
+        // Too few finite samples for a cubic: NaN, not a guess.
+        let (few, _) = local_fit(&[0.0, 0.01, 0.02], &[1.0, Real::NAN, 2.0], 0.05, 3);
+        assert!(few.iter().all(|x| x.is_nan()));
+    }
 
     #[test]
     fn line_extremes_stay_in_the_reach_and_skip_nan() {

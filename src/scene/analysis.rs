@@ -27,6 +27,9 @@ fn d_coverage_min() -> Real {
 fn d_level() -> Real {
     0.5
 }
+fn d_fit_degree() -> usize {
+    3
+}
 fn d_depth() -> Real {
     0.01
 }
@@ -136,10 +139,14 @@ pub struct SurfaceSpec {
     pub band: Real,
     /// Arc-length step along the line (m). Default: the grid's dx.
     pub ds: Option<Real>,
-    /// Gaussian smoothing length along the line (m, σ) of its geometry. Default: 2h.
+    /// σ (m) of the local fit along the line of its geometry (hence θ). Default: 3h.
     pub smoothing: Option<Real>,
-    /// Gaussian smoothing length of Uₛ along the line (m, σ). Default: `smoothing`.
+    /// σ (m) of the local fit of Uₛ along the line. Default: h/2.
     pub us_smoothing: Option<Real>,
+    /// Degree of the local polynomial fits along the line: 0 (a Gaussian average) to 3.
+    /// Default 3.
+    #[serde(default = "d_fit_degree")]
+    pub fit_degree: usize,
     /// Breaking detection starts at this time (s). Default 0.
     #[serde(default)]
     pub detect_after: Real,
@@ -156,6 +163,7 @@ impl Default for SurfaceSpec {
             ds: None,
             smoothing: None,
             us_smoothing: None,
+            fit_degree: d_fit_degree(),
             detect_after: 0.0,
         }
     }
@@ -359,6 +367,13 @@ impl AnalysisSpec {
                     "≥ 0 m (0 = none)",
                 );
             }
+        }
+        if s.fit_degree > 3 {
+            push(
+                format!("{prefix}.surface.fit_degree"),
+                s.fit_degree.to_string(),
+                "0, 1, 2 or 3",
+            );
         }
         if let Some(g) = &s.grid {
             if !self.grids.iter().any(|x| &x.name == g) {

@@ -33,6 +33,23 @@ pub struct Scene {
     pub guard: Guard,
     /// `[analysis]`: online Eulerian analysis inside the run (see `docs/analysis_schema.md`).
     pub analysis: Option<super::analysis::AnalysisSpec>,
+    /// `[report]`: where the wave-flume report reads its sections and its surface reach.
+    /// Absent: the report has no section items.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub report: Option<Report>,
+}
+
+/// `[report]`: the places of a flume study the report (`sphflume report`) is read at.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Report {
+    /// Measuring sections x (m), the first the one whose time-mean vorticity the report
+    /// reads (the Fig. 7 verticals 1–10 cm onshore of it); wave gauges at these x give the
+    /// crest-height table and the η(t) figure.
+    pub sections: Vec<Real>,
+    /// The reach [x0, x1] (m) along which the report reads the surface line's Uₛ and
+    /// deceleration peaks and the ω extremes below it.
+    pub reach: [Real; 2],
 }
 
 /// `[scene]`

@@ -548,6 +548,26 @@ pub fn validate(s: &Scene) -> Result<Facts, Vec<Problem>> {
     if let Some(a) = &s.analysis {
         c.0.extend(a.problems("analysis", f.spacing));
     }
+    if let Some(r) = &s.report {
+        let (lo, hi) = (s.domain.min[0], s.domain.max[0]);
+        let inside = format!("within the domain's x, [{lo}, {hi}] m");
+        for (k, x) in r.sections.iter().enumerate() {
+            if !(x.is_finite() && (lo..=hi).contains(x)) {
+                c.push(&format!("report.sections[{k}]"), x, &inside);
+            }
+        }
+        if r.sections.is_empty() {
+            c.push("report.sections", "[]", "at least one section");
+        }
+        let [a, b] = r.reach;
+        if !(a.is_finite() && b.is_finite() && a < b && a >= lo && b <= hi) {
+            c.push(
+                "report.reach",
+                format!("[{a}, {b}]"),
+                &format!("[x0, x1] with x0 < x1, {inside}"),
+            );
+        }
+    }
     if !c.0.is_empty() {
         return Err(c.0);
     }

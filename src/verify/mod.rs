@@ -521,29 +521,74 @@ pub fn run_suite(
         }
         if runs.len() >= 2 {
             for t in &spec.trend {
-                let (a, b) = (runs[0].get(&t.metric), runs[runs.len() - 1].get(&t.metric));
-                let value = match (a, b) {
-                    // A non-finite end fails: an infinite coarsest value would give 0.
-                    (Some(a), Some(b)) if a != 0.0 && a.is_finite() && b.is_finite() => {
-                        b.abs() / a.abs()
-                    }
-                    _ => Real::NAN,
-                };
-                let m = Metric {
-                    id: t.id.clone(),
-                    name: format!("|{}| finest / coarsest", t.metric),
-                    value,
-                    min: Some(0.0),
-                    max: Some(1.0),
-                    unit: "ratio".into(),
-                    basis: t.basis.clone(),
-                    pass: smoke || (value.is_finite() && value < 1.0),
-                };
-                suite.trends.push((def.name.into(), m));
+                for m in trend(t, &runs, smoke) {
+                    suite.trends.push((def.name.into(), m));
+                }
             }
         }
     }
     suite
+}
+
+/// The trend `t` over `runs` (coarsest first): the worst ratio |e_{k+1}|/|e_k| of one
+/// resolution to the next must stay below 1, and with `min_order` the observed order over the
+/// whole range, ln(|e_first|/|e_last|)/ln(n_last/n_first), must reach it. A missing, zero or
+/// non-finite value fails (an infinite coarsest value would give a ratio of 0).
+fn trend(t: &spec::Trend, runs: &[CaseRun], smoke: bool) -> Vec<Metric> {
+    let values: Vec<Option<Real>> = runs.iter().map(|r| r.get(&t.metric)).collect();
+    let finite = |v: Option<Real>| v.filter(|x| x.is_finite() && *x != 0.0).map(Real::abs);
+    let mut worst_ratio = EMPTY;
+    for w in values.windows(2) {
+        let r = match (finite(w[0]), finite(w[1])) {
+            (Some(a), Some(b)) => b / a,
+            _ => Real::NAN,
+        };
+        worst_ratio = worst(worst_ratio, r);
+    }
+    let (first, last) = (&runs[0], &runs[runs.len() - 1]);
+    let order = match (finite(values[0]), finite(values[values.len() - 1])) {
+        (Some(a), Some(b)) => (a / b).ln() / (last.resolution / first.resolution).ln(),
+        _ => Real::NAN,
+    };
+    let names: Vec<String> = runs.iter().map(|r| format!("{}", r.resolution)).collect();
+    let mut out = vec![Metric {
+        id: t.id.clone(),
+        name: format!(
+            "|{}| worst ratio of one resolution to the next ({})",
+            t.metric,
+            names.join(" → ")
+        ),
+        value: worst_ratio,
+        min: Some(0.0),
+        max: Some(1.0),
+        unit: "ratio".into(),
+        basis: t.basis.clone(),
+        pass: smoke || (worst_ratio.is_finite() && worst_ratio < 1.0),
+    }];
+    out.push(Metric {
+        id: if t.min_order.is_some() {
+            t.id.clone()
+        } else {
+            "—".into()
+        },
+        name: format!(
+            "|{}| observed order {} → {}",
+            t.metric,
+            names[0],
+            names[names.len() - 1]
+        ),
+        value: order,
+        min: t.min_order,
+        max: None,
+        unit: "order".into(),
+        basis: if t.min_order.is_some() {
+            t.basis.clone()
+        } else {
+            "reported".into()
+        },
+        pass: smoke || t.min_order.is_none_or(|p| order.is_finite() && order >= p),
+    });
+    out
 }
 
 /// The bounds a case file puts on one metric, for the cases' own tests: a measurement fed a
@@ -586,6 +631,48 @@ mod tests {
             assert!(!Metric::gated("X", &v(bad), None, Some(1.0), "").pass);
         }
         assert!(Metric::gated("X", &v(0.5), None, Some(1.0), "").pass);
+    }
+
+    /// A trend passes errors that fall at every step and fails one that rises between two
+    /// resolutions though its ends fall, a NaN, a missing value and a zero; with a least
+    /// order, second-order errors (e ∝ n⁻²) pass p ≥ 1.5 and first-order ones fail it.
+    #[test]
+    fn trends_fail_a_rise_anywhere_and_a_low_order() {
+        let runs = |errs: &[Option<Real>]| -> Vec<CaseRun> {
+            errs.iter()
+                .zip([20.0, 40.0, 80.0])
+                .map(|(e, n)| {
+                    let mut r = CaseRun::new(n, "");
+                    if let Some(e) = e {
+                        r.push("e", *e, "");
+                    }
+                    r
+                })
+                .collect()
+        };
+        let t = |min_order| spec::Trend {
+            id: "T".into(),
+            metric: "e".into(),
+            basis: String::new(),
+            min_order,
+        };
+        let pass = |errs: &[Option<Real>], p: Option<Real>| {
+            trend(&t(p), &runs(errs), false).iter().all(|m| m.pass)
+        };
+        assert!(pass(&[Some(0.04), Some(0.01), Some(0.0025)], Some(1.5)));
+        assert!(!pass(&[Some(0.04), Some(0.02), Some(0.01)], Some(1.5)));
+        assert!(pass(&[Some(0.04), Some(0.02), Some(0.01)], None));
+        assert!(!pass(&[Some(0.04), Some(0.05), Some(0.01)], None));
+        for bad in [Real::NAN, 0.0] {
+            assert!(!pass(&[Some(0.04), Some(bad), Some(0.01)], None));
+        }
+        assert!(!pass(&[Some(0.04), None, Some(0.01)], None));
+        let m = trend(
+            &t(None),
+            &runs(&[Some(0.04), Some(0.01), Some(0.0025)]),
+            false,
+        );
+        assert!((m[1].value - 2.0).abs() < 1e-12, "order {}", m[1].value);
     }
 
     /// No check in any case file is decorative at the gate: each has a bound, and a record

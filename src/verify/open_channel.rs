@@ -117,9 +117,7 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
             "relative",
         );
     }
-    // The log layer: row bins whose centre is at most 0.2 d (Nezu & Nakagawa's inner region),
-    // above the first row (whose velocity the wall function itself matches to the law).
-    let mut worst: Option<Real> = None;
+    let worst = log_layer_error(&m.rows, spacing, u_tau, nu);
     let mut prof = Vec::new();
     let mut theory = Vec::new();
     let mut nut_prof = Vec::new();
@@ -128,17 +126,8 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
             continue;
         }
         let y = (b as Real + 0.5) * spacing;
-        let u = su / c as Real;
-        prof.push((y, u));
+        prof.push((y, su / c as Real));
         nut_prof.push((y, m.nut[b] / c as Real));
-        if y > spacing && y <= 0.2 * DEPTH + 1e-12 {
-            let e = u / log_law(y, u_tau, nu) - 1.0;
-            // A NaN row makes the metric NaN (and the check fail), never a pass.
-            worst = Some(match worst {
-                Some(w) if w.is_nan() || w.abs() >= e.abs() => w,
-                _ => e,
-            });
-        }
     }
     if let Some(w) = worst {
         out.push(
@@ -194,6 +183,26 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     out
 }
 
+/// The worst relative departure of the row-mean u (`rows`: Σ u and count per row bin of
+/// height `spacing` above the bed) from the log law over the log layer: rows whose centre is
+/// at most 0.2 d (Nezu & Nakagawa's inner region), above the first row (whose velocity the
+/// wall function itself matches to the law). A NaN row gives NaN; no row, None.
+fn log_layer_error(rows: &[(Real, u64)], spacing: Real, u_tau: Real, nu: Real) -> Option<Real> {
+    let mut worst: Option<Real> = None;
+    for (b, &(su, c)) in rows.iter().enumerate() {
+        let y = (b as Real + 0.5) * spacing;
+        if c == 0 || y <= spacing || y > 0.2 * DEPTH + 1e-12 {
+            continue;
+        }
+        let e = su / c as Real / log_law(y, u_tau, nu) - 1.0;
+        worst = Some(match worst {
+            Some(w) if w.is_nan() || w.abs() >= e.abs() => w,
+            _ => e,
+        });
+    }
+    worst
+}
+
 /// The start: the 1/7-power profile u = (8/7) U (y/d)^{1/7} with the depth-mean velocity U of
 /// the log law, U = (u_τ/κ)(ln(d u_τ/ν) − 1) + B u_τ, and a uniform k a tenth of the log
 /// layer's u_τ²/√C_μ (ε from the length bound after the first step): the profile, the wall
@@ -228,5 +237,36 @@ mod tests {
         let u = log_law(law.y_p, u_tau, nu);
         let back = law.shear_velocity(u, 0.0);
         assert!((back / u_tau - 1.0).abs() < 5e-3, "{back}");
+    }
+
+    /// OC-1's log-layer check reads the log law back as 0 and fails a profile 6 % fast (the
+    /// bound is 5 %), one 6 % slow, and one with a NaN row.
+    #[test]
+    fn log_layer_check_fails_a_wrong_profile() {
+        let (u_tau, nu, spacing) = (0.0313, 1e-6, DEPTH / 40.0);
+        let rows = |scale: Real| -> Vec<(Real, u64)> {
+            (0..40)
+                .map(|b| {
+                    let y = (b as Real + 0.5) * spacing;
+                    (3.0 * scale * log_law(y, u_tau, nu), 3)
+                })
+                .collect()
+        };
+        let metric = "OC-1 worst mean u / log law − 1, Σ < y ≤ 0.2 d";
+        let exact = log_layer_error(&rows(1.0), spacing, u_tau, nu).unwrap();
+        assert!(exact.abs() < 1e-12, "{exact}");
+        assert!(crate::verify::case_passes("open_channel", metric, exact));
+        for scale in [1.06, 0.94] {
+            let e = log_layer_error(&rows(scale), spacing, u_tau, nu).unwrap();
+            assert!(
+                !crate::verify::case_passes("open_channel", metric, e),
+                "{scale}: {e}"
+            );
+        }
+        let mut bad = rows(1.0);
+        bad[5].0 = Real::NAN;
+        let e = log_layer_error(&bad, spacing, u_tau, nu).unwrap();
+        assert!(!crate::verify::case_passes("open_channel", metric, e));
+        assert!(log_layer_error(&[], spacing, u_tau, nu).is_none());
     }
 }

@@ -47,6 +47,23 @@ fn stats(v: impl Iterator<Item = Real> + Clone) -> (Real, Real) {
     (mean, 0.5 * (hi - lo))
 }
 
+/// WG-2's beat checks from the half-ranges of a₂ along the flume of the first- and the
+/// second-order paddle and the free wave of theory.
+fn beat_checks(half_range: [Real; 2], free: Real) -> [(&'static str, Real, &'static str); 2] {
+    [
+        (
+            "WG-2 first-order paddle: a2 half-range / free-wave theory − 1",
+            half_range[0] / free - 1.0,
+            "relative",
+        ),
+        (
+            "WG-2 second-order paddle: a2 half-range / first-order paddle's",
+            half_range[1] / half_range[0],
+            "ratio",
+        ),
+    ]
+}
+
 fn run(n: Real, ctx: &Ctx) -> CaseRun {
     // The wave of the scene as run (a `--set` moves the theory with it).
     const NAME: &str = "verification/piston_second_order/scene.toml";
@@ -105,16 +122,9 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
             true,
         ));
     }
-    out.push(
-        "WG-2 first-order paddle: a2 half-range / free-wave theory − 1",
-        half_range[0] / free - 1.0,
-        "relative",
-    );
-    out.push(
-        "WG-2 second-order paddle: a2 half-range / first-order paddle's",
-        half_range[1] / half_range[0],
-        "ratio",
-    );
+    for (key, value, unit) in beat_checks(half_range, free) {
+        out.push(key, value, unit);
+    }
     let k = wavenumber(period, depth, g);
     let k2 = wavenumber(0.5 * period, depth, g);
     out.push("Stokes bound a2", bound, "m");
@@ -150,4 +160,69 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         series: a2_series,
     });
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Synthetic gauge records of the case's wave (H = 0.06 m, T = 2.5 s, d = 0.5 m): the wave,
+    /// its bound harmonic, and a free harmonic of amplitude `free` at k₂; one gauge never
+    /// finding the surface (all NaN) on request. Read through the case's harmonics and half-range.
+    fn half_range(free: Real, nan: bool) -> Real {
+        let (height, period, depth, g) = (0.06, 2.5, 0.5, 9.81);
+        let (k, k2) = (
+            wavenumber(period, depth, g),
+            wavenumber(0.5 * period, depth, g),
+        );
+        let bound = stokes_bound_second_harmonic(height, period, depth, g);
+        let om = 2.0 * PI / period;
+        let xs: Vec<Real> = (2..=27).map(|i| 0.5 * i as Real).collect();
+        let mut gauges = SurfaceGauges::new(xs.clone(), 0.05);
+        gauges.t = (0..=900).map(|i| i as Real * 0.05).collect();
+        gauges.eta = xs
+            .iter()
+            .enumerate()
+            .map(|(j, &x)| {
+                let eta = |t: Real| {
+                    let ph = k * x - om * t;
+                    0.5 * height * ph.cos()
+                        + bound * (2.0 * ph).cos()
+                        + free * (k2 * x - 2.0 * om * t).cos()
+                };
+                let mut v: Vec<Real> = gauges.t.iter().map(|&t| eta(t)).collect();
+                if nan && j == 3 {
+                    v.fill(Real::NAN);
+                }
+                v
+            })
+            .collect();
+        stats(harmonics(&gauges, period).iter().map(|a| a[1])).1
+    }
+
+    /// WG-2 passes the beat theory predicts and fails one 30 % too strong or too weak, a gauge
+    /// that never finds the surface, and a second-order paddle that leaves half of the free
+    /// wave.
+    #[test]
+    fn beat_checks_fail_a_wrong_free_wave() {
+        let free = free_second_harmonic(0.06, 2.5, 0.5, 9.81);
+        let passes = |first: Real, second: Real| {
+            beat_checks([first, second], free)
+                .iter()
+                .map(|(key, v, _)| crate::verify::case_passes("piston_second_order", key, *v))
+                .collect::<Vec<_>>()
+        };
+        let exact = half_range(free, false);
+        assert!((exact / free - 1.0).abs() < 0.02, "{exact} against {free}");
+        let cancelled = half_range(0.1 * free, false);
+        assert_eq!(passes(exact, cancelled), [true, true]);
+        for wrong in [1.3, 0.7] {
+            assert!(
+                !passes(half_range(wrong * free, false), cancelled)[0],
+                "{wrong}"
+            );
+        }
+        assert_eq!(passes(half_range(free, true), cancelled), [false, false]);
+        assert!(!passes(exact, half_range(0.5 * free, false))[1]);
+    }
 }

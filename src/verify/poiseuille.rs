@@ -30,6 +30,25 @@ pub fn series(z: Real, t: Real, f: Real, nu: Real, l: Real) -> Real {
     u
 }
 
+/// The rms of u − series over the particles ((z, t), u), relative to the steady centreline
+/// speed F/(8ν) of the unit-width channel, for walls a distance `l` apart, the lower at
+/// z = −`shift`. No particle, or a NaN, gives NaN.
+fn profile_error(
+    particles: impl Iterator<Item = ((Real, Real), Real)>,
+    f: Real,
+    nu: Real,
+    l: Real,
+    shift: Real,
+) -> Real {
+    let (mut sq, mut n) = (0.0, 0.0);
+    for ((z, t), u) in particles {
+        let e = u - series(z + shift, t, f, nu, l);
+        sq += e * e;
+        n += 1.0;
+    }
+    (sq / n).sqrt() / (f / (8.0 * nu))
+}
+
 #[derive(Debug, Default)]
 struct Tracker {
     force: Real,
@@ -51,20 +70,16 @@ impl FrameSink for Tracker {
     }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         let f = &sim.fluid;
-        let umax = self.force / (8.0 * self.nu);
-        let (mut sq, mut sq_g) = (0.0, 0.0);
-        let half = 0.5 * self.spacing;
-        for i in 0..f.len() {
-            let (z, u) = (f.pos[i][1], f.vel[i][0]);
-            let e = u - series(z, sim.t, self.force, self.nu, 1.0);
-            let eg = u - series(z + half, sim.t, self.force, self.nu, 1.0 + self.spacing);
-            sq += e * e;
-            sq_g += eg * eg;
-        }
+        let at = |z: Real| (z, sim.t);
+        let pts = f.pos.iter().zip(&f.vel).map(|(p, v)| (at(p[1]), v[0]));
         if sim.t > 0.0 {
-            let n = f.len() as Real;
-            self.errors.push((sim.t, (sq / n).sqrt() / umax));
-            self.errors_ghost.push((sq_g / n).sqrt() / umax);
+            let (w, l) = (self.spacing, 1.0);
+            self.errors.push((
+                sim.t,
+                profile_error(pts.clone(), self.force, self.nu, l, 0.0),
+            ));
+            self.errors_ghost
+                .push(profile_error(pts, self.force, self.nu, l + w, 0.5 * w));
         }
         if [1.0, 2.0, 5.0]
             .iter()
@@ -183,5 +198,42 @@ mod tests {
             let steady = f / (2.0 * nu) * z * (1.0 - z);
             assert!((series(z, 100.0, f, nu, 1.0) - steady).abs() < 1e-12);
         }
+    }
+
+    /// PF-1's profile check reads the series back as 0 and fails a profile 2 % fast or slow
+    /// at the scene's end (F = 0.8 m/s², ν = 0.1 m²/s, t = 5 s, nearly the parabola, whose
+    /// rms is √(8/15) u_max: 1.5 % of u_max against the bound of 1 %), a NaN velocity and no
+    /// particles.
+    #[test]
+    fn profile_check_fails_a_wrong_profile() {
+        let (f, nu, t) = (0.8, 0.1, 5.0);
+        let metric = "PF-1 rms velocity error / u_max (worst frame)";
+        let err = |scale: Real, nan: bool| {
+            let pts = (0..40).map(move |i| {
+                let z = (i as Real + 0.5) / 40.0;
+                let u = scale * series(z, t, f, nu, 1.0);
+                ((z, t), if nan && i == 7 { Real::NAN } else { u })
+            });
+            profile_error(pts, f, nu, 1.0, 0.0)
+        };
+        assert!(err(1.0, false) < 1e-12);
+        assert!(crate::verify::case_passes(
+            "poiseuille",
+            metric,
+            err(1.0, false)
+        ));
+        for scale in [1.02, 0.98] {
+            assert!(!crate::verify::case_passes(
+                "poiseuille",
+                metric,
+                err(scale, false)
+            ));
+        }
+        assert!(!crate::verify::case_passes(
+            "poiseuille",
+            metric,
+            err(1.0, true)
+        ));
+        assert!(profile_error(std::iter::empty(), f, nu, 1.0, 0.0).is_nan());
     }
 }

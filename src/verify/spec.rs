@@ -84,7 +84,8 @@ pub struct Check {
     pub optional: bool,
 }
 
-/// `[[trend]]`: |metric| at the finest resolution < |metric| at the coarsest.
+/// `[[trend]]`: |metric| shrinks from each resolution of the tier to the next, and over the
+/// whole range at least at `min_order` where one is given.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Trend {
@@ -94,6 +95,9 @@ pub struct Trend {
     pub metric: String,
     /// Why it must shrink.
     pub basis: String,
+    /// Least observed order p = ln(e_coarsest/e_finest)/ln(n_finest/n_coarsest).
+    #[serde(default)]
+    pub min_order: Option<Real>,
 }
 
 impl CaseSpec {

@@ -9,6 +9,7 @@ use sphflume::analysis::interp::{Backend, Interpolator, Method, Settings};
 use sphflume::analysis::surface::{self, BreakingTracker};
 use sphflume::analysis::willmott::{self, Variant};
 use sphflume::kernel::KernelKind;
+use sphflume::scene::analysis::SurfaceSpec;
 use std::f64::consts::PI;
 
 /// Particles on a lattice of spacing `dx` over the box, jittered by ±`jit`·dx, kept where
@@ -262,84 +263,251 @@ impl Airy {
     }
 }
 
-/// A linear progressive wave at t = 0 (a = 0.05 m, L = 2 m, d = 0.8 m: ak = 0.157) made of
-/// particles filling z < η on a ±0.2Σ jittered lattice, Σ = 0.01 m, h = 1.5Σ. The
-/// ½-coverage contour must follow η and θ = atan(η′); Uₛ, ∂Uₛ/∂s and Uₛ∂Uₛ/∂s sampled
-/// δ = 2 cm below must match the analytic values. Tolerances: the lattice quantises η to Σ,
-/// so the contour lies within Σ/2 of η pointwise; unsmoothed, the contour's Σ-scale roughness
-/// (0.2Σ rms) gives θ errors of 0.13 rad rms, which the default smoothing along s
-/// (Gaussian σ = 2h, attenuating the wave itself by exp(−(kσ)²/2) = 0.996) cuts to the
-/// 0.05 rad asserted; Uₛ then errs by θ error × |V| plus its vertical gradient × Δz, about
-/// 1 % of its amplitude aωcoth(kd) (2 % asserted); the derivatives divide the residual noise
-/// by the smoothing length, 5 % measured, 10 % asserted.
-/// The analysis default: σ = 2h.
-const SMOOTH: f64 = 2.0;
+/// Particles in layers that follow the surface η over a flat bed at −d: columns Σ apart,
+/// layer j at z = −d + (j + ½) Σ (d + η)/d, each jittered by ±`jit`·Σ, volumes Σ²(d + η)/d.
+/// A flowing free surface is a material line, so an SPH surface's particles lie in such
+/// layers rather than as a fixed lattice cut by η.
+pub fn layers(
+    x: [f64; 2],
+    d: f64,
+    dx: f64,
+    jit: f64,
+    seed: u64,
+    eta: impl Fn(f64) -> f64,
+) -> (Vec<[f64; 2]>, Vec<f64>) {
+    let mut rng = Rng(seed);
+    let (mut pos, mut vol) = (Vec::new(), Vec::new());
+    let nx = ((x[1] - x[0]) / dx).round() as usize;
+    let nz = (d / dx).round() as usize;
+    for i in 0..nx {
+        let xc = x[0] + (i as f64 + 0.5) * dx;
+        let stretch = (d + eta(xc)) / d;
+        for j in 0..nz {
+            let px = xc + jit * dx * rng.sym();
+            let pz = -d + (j as f64 + 0.5 + jit * rng.sym()) * dx * stretch;
+            pos.push([px, pz]);
+            vol.push(dx * dx * stretch);
+        }
+    }
+    (pos, vol)
+}
 
+/// The traced line of particles (`pos`, `vol`) carrying `vel`, with the analysis's default
+/// settings for particle spacing `sig` (h = 1.5Σ) on a surface grid of step `gdx` over
+/// `gx` × `gz`, sampled `depth` below the line.
+fn trace_defaults(
+    (pos, vol): (Vec<[f64; 2]>, Vec<f64>),
+    vel: impl Fn([f64; 2]) -> (f64, f64),
+    sig: f64,
+    (gx, gz, gdx): ([f64; 2], [f64; 2], f64),
+    depth: f64,
+) -> surface::SurfaceLine {
+    let u: Vec<f64> = pos.iter().map(|&p| vel(p).0).collect();
+    let w: Vec<f64> = pos.iter().map(|&p| vel(p).1).collect();
+    let it = interp(Method::FirstOrder, 1.5 * sig, &pos, &vol, &[&u, &w], true);
+    let g = Grid::new("surf", gx, gz, gdx, gdx);
+    let lines = surface::contours(&g, &it.on_grid(&g, Backend::Cells).coverage, 0.5);
+    let main = surface::main_surface(&lines).expect("a surface");
+    let spec = SurfaceSpec {
+        depth,
+        ..SurfaceSpec::default()
+    };
+    let set = surface::AlongSettings::resolve(&spec, 1.5 * sig, gdx);
+    surface::along(&main, &set, |pts| {
+        let r = it.at_points(pts, Backend::Kiddo);
+        (0..pts.len())
+            .map(|k| sphflume::analysis::pipeline::velocity_at(&r, k))
+            .collect()
+    })
+}
+
+/// A linear progressive wave at t = 0 (a = 0.05 m, L = 2 m, d = 0.8 m: ak = 0.157) made of
+/// particles at Σ = 0.01 m, h = 1.5Σ, traced with the analysis's default settings
+/// (`AlongSettings::resolve`): the ½-coverage contour must follow η and θ = atan(η′), and
+/// Uₛ, ∂Uₛ/∂s and Uₛ∂Uₛ/∂s sampled δ = 2 cm below must match the analytic values, in the
+/// middle wavelength. The particles lie in jittered layers that follow the surface
+/// (`layers`): on the reference run's waves over the flat bed (Σ = 0.02 m, t = 8–12 s) the
+/// particles' contour departs from a 0.3 m fit by 0.02Σ rms and its θ at the default fit by
+/// 0.002–0.003 rad, on layers by 0.06–0.07Σ and 0.006–0.008 rad, on a fixed lattice cut by η
+/// (a staircase of Σ-high steps Σ/|η′| apart) by 0.22Σ and 0.045–0.047 rad
+/// (`examples/surface_roughness.rs`): layers are the closer,
+/// still conservative, model of an SPH surface. The cut lattice is traced too and its errors
+/// printed, not gated (θ 0.028 rad, ∂Uₛ/∂s 17 %). Tolerances: the contour lies within Σ/2
+/// of η pointwise on both (the particles' edge is quantised to Σ); the analysis's goal for θ
+/// is 0.01 rad rms (cubic fits with σ = 3h measure 0.008); a θ error δθ moves Uₛ by about
+/// |V| δθ, so 1 % of the amplitude aω coth(kd); the derivatives carry the residual roughness
+/// divided by the fit's width: 7 % measured, 10 % asserted.
 #[test]
 fn airy_wave_surface_theta_and_surface_velocity() {
     let wave = Airy::new(0.05, 2.0, 0.8);
-    let dx = 0.01;
-    let (pos, vol) = lattice([0.0, -0.8], [4.0, 0.1], dx, 0.2, 5, |x, z| z < wave.eta(x));
+    let (dx, depth) = (0.01, 0.02);
+    let window = ([0.0, 4.0], [-0.2, 0.12], dx);
+    let on_layers = layers([0.0, 4.0], 0.8, dx, 0.2, 5, |x| wave.eta(x));
+    let cut = lattice([0.0, -0.8], [4.0, 0.1], dx, 0.2, 5, |x, z| z < wave.eta(x));
+    let us_amp = wave.a * wave.om / (wave.k * wave.d).tanh();
+    let (d_amp, c_amp) = (us_amp * wave.k, us_amp * us_amp * wave.k);
+    for (name, particles, gated) in [("layers", on_layers, true), ("cut lattice", cut, false)] {
+        let sl = trace_defaults(particles, |p| wave.vel(p), dx, window, depth);
+        let (mut ez_max, mut et, mut eu, mut ed, mut ec, mut n) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let eps = 1e-4;
+        for (k, p) in sl.points.iter().enumerate() {
+            let x = p[0];
+            if !(1.0..=3.0).contains(&x) {
+                continue;
+            }
+            ez_max = ez_max.max((p[1] - wave.eta(x)).abs());
+            et += (sl.theta[k] - wave.slope(x).atan()).powi(2);
+            let use_ = wave.us(x, depth);
+            eu += (sl.us[k] - use_).powi(2);
+            let ds = 2.0 * eps * (1.0 + wave.slope(x).powi(2)).sqrt();
+            let d_e = (wave.us(x + eps, depth) - wave.us(x - eps, depth)) / ds;
+            ed += (sl.dus_ds[k] - d_e).powi(2);
+            ec += (sl.conv[k] - use_ * d_e).powi(2);
+            n += 1.0;
+        }
+        let rms = |e: f64| (e / n).sqrt();
+        let (et, eu, ed, ec) = (rms(et), rms(eu) / us_amp, rms(ed) / d_amp, rms(ec) / c_amp);
+        println!(
+            "Airy on {name}: {n} points; |z − η| ≤ {ez_max:.2e} m, θ rms {et:.3e} rad, Uₛ rms \
+             {:.2} %, ∂Uₛ/∂s rms {:.1} %, Uₛ∂Uₛ/∂s rms {:.1} %",
+            100.0 * eu,
+            100.0 * ed,
+            100.0 * ec
+        );
+        assert!(n > 150.0);
+        assert!(ez_max < 0.5 * dx, "{name}: surface off η by {ez_max}");
+        if gated {
+            assert!(et < 0.01, "θ rms {et}");
+            assert!(eu < 0.01, "Uₛ rms {eu}");
+            assert!(ed < 0.10, "∂Uₛ/∂s rms {ed}");
+            assert!(ec < 0.10, "Uₛ∂Uₛ/∂s rms {ec}");
+        }
+    }
+}
+
+/// A solitary wave (Rayleigh 1876; Boussinesq 1872): η = H sech²(κ(x − x0)) with
+/// κ = √(3H/4d³) and c = √(g(d + H)); the depth-uniform u = cη/(d + η) carries the steady
+/// wave's mass flux, w = −(z + d) ∂u/∂x closes continuity.
+struct Solitary {
+    d: f64,
+    hh: f64,
+    kap: f64,
+    c: f64,
+    x0: f64,
+}
+
+impl Solitary {
+    fn new(d: f64, hh: f64, x0: f64) -> Self {
+        Self {
+            d,
+            hh,
+            kap: (3.0 * hh / (4.0 * d * d * d)).sqrt(),
+            c: (9.81 * (d + hh)).sqrt(),
+            x0,
+        }
+    }
+    fn eta(&self, x: f64) -> f64 {
+        self.hh / (self.kap * (x - self.x0)).cosh().powi(2)
+    }
+    fn slope(&self, x: f64) -> f64 {
+        -2.0 * self.kap * self.eta(x) * (self.kap * (x - self.x0)).tanh()
+    }
+    fn vel(&self, p: [f64; 2]) -> (f64, f64) {
+        let (e, de) = (self.eta(p[0]), self.slope(p[0]));
+        let du = self.c * self.d * de / (self.d + e).powi(2);
+        (self.c * e / (self.d + e), -(p[1].min(e) + self.d) * du)
+    }
+    /// Uₛ at depth δ below the exact surface at x.
+    fn us(&self, x: f64, depth: f64) -> f64 {
+        let th = self.slope(x).atan();
+        let (u, w) = self.vel([x + depth * th.sin(), self.eta(x) - depth * th.cos()]);
+        u * th.cos() + w * th.sin()
+    }
+}
+
+/// The sharp crest of a steep solitary wave at the depth where the paper's wave breaks
+/// (d = 0.11 m, H/d = 0.73, largest slope 0.41, crest radius of curvature 0.14 m), its
+/// particles in jittered layers (`layers`, three seeds) sampled like the reference run
+/// (Σ = 0.02 m, h = 1.5Σ, the surface grid at Σ/4, δ = 1 cm): its Uₛ peak is 0.20 m wide at
+/// half height. With the default fits the traced peak must keep 90 % of the exact one and lie
+/// within Σ/2 of it, and the largest deceleration Uₛ∂Uₛ/∂s on the front keep 90 % as well:
+/// the accuracy the Fig. 10 comparison asks. A Gaussian average of σ = 2h on the geometry
+/// and on Uₛ loses 17 % of the peak: the bound tells the two apart. (The paper's own
+/// splash-down feature, a Uₛ peak and its least value 0.13 m apart, is sharper still;
+/// `local_fits_reproduce_their_degree_and_skip_nan` shows the Uₛ fit keeping such a
+/// wavelength.)
+#[test]
+fn solitary_wave_crest_keeps_its_surface_velocity_peak() {
+    let wave = Solitary::new(0.11, 0.08, 2.0);
+    let (sig, depth) = (0.02, 0.01);
+    let window = ([0.5, 3.5], [-0.06, 0.14], 0.005);
+    // The exact Uₛ along the surface, its peak and its largest deceleration on the front.
+    let xs: Vec<f64> = (0..=30_000).map(|i| 0.5 + i as f64 * 1e-4).collect();
+    let us_e: Vec<f64> = xs.iter().map(|&x| wave.us(x, depth)).collect();
+    let (mut peak, mut x_peak, mut decel) = (f64::MIN, 0.0, 0.0f64);
+    for k in 1..xs.len() - 1 {
+        if us_e[k] > peak {
+            (peak, x_peak) = (us_e[k], xs[k]);
+        }
+        let ds = (xs[k + 1] - xs[k - 1]) * (1.0 + wave.slope(xs[k]).powi(2)).sqrt();
+        decel = decel.min(us_e[k] * (us_e[k + 1] - us_e[k - 1]) / ds);
+    }
+    let particles = |seed| layers([0.0, 4.0], wave.d, sig, 0.2, seed, |x| wave.eta(x));
+    let extremes = |sl: &surface::SurfaceLine| {
+        let k = (0..sl.us.len())
+            .max_by(|&a, &b| sl.us[a].total_cmp(&sl.us[b]))
+            .expect("a line");
+        let front = (0..sl.us.len())
+            .filter(|&j| sl.points[j][0] > x_peak)
+            .map(|j| sl.conv[j])
+            .fold(0.0, f64::min);
+        (
+            1.0 - sl.us[k] / peak,
+            sl.points[k][0] - x_peak,
+            1.0 - front / decel,
+        )
+    };
+    for seed in [5, 11, 23] {
+        let sl = trace_defaults(particles(seed), |p| wave.vel(p), sig, window, depth);
+        let (loss, dx, dloss) = extremes(&sl);
+        println!(
+            "solitary crest, seed {seed}: Uₛ peak {peak:.4} m/s lost {:.2} %, {dx:+.4} m off; \
+             deceleration {decel:.3} m/s² lost {:.2} %",
+            100.0 * loss,
+            100.0 * dloss
+        );
+        assert!(loss.abs() < 0.10, "Uₛ peak lost {loss}");
+        assert!(dx.abs() < 0.5 * sig, "Uₛ peak {dx} m off");
+        assert!(dloss.abs() < 0.10, "deceleration lost {dloss}");
+    }
+    // The same particles with Gaussian averages of σ = 2h.
+    let (pos, vol) = particles(5);
     let u: Vec<f64> = pos.iter().map(|&p| wave.vel(p).0).collect();
     let w: Vec<f64> = pos.iter().map(|&p| wave.vel(p).1).collect();
-    let it = interp(Method::FirstOrder, 1.5 * dx, &pos, &vol, &[&u, &w], true);
-    let g = Grid::new("surf", [0.0, 4.0], [-0.2, 0.12], dx, dx);
-    let s = it.on_grid(&g, Backend::Cells);
-    let lines = surface::contours(&g, &s.coverage, 0.5);
-    let main = surface::main_surface(&lines).expect("a surface");
-    let depth = 0.02;
-    let set = surface::AlongSettings {
-        ds: dx,
+    let h = 1.5 * sig;
+    let it = interp(Method::FirstOrder, h, &pos, &vol, &[&u, &w], true);
+    let g = Grid::new("crest", window.0, window.1, window.2, window.2);
+    let lines = surface::contours(&g, &it.on_grid(&g, Backend::Cells).coverage, 0.5);
+    let gauss = surface::AlongSettings {
+        ds: window.2,
         depth,
-        smoothing: SMOOTH * 1.5 * dx,
-        us_smoothing: SMOOTH * 1.5 * dx,
+        smoothing: 2.0 * h,
+        us_smoothing: 2.0 * h,
+        degree: 0,
     };
-    let sl = surface::along(&main, &set, |pts| {
+    let main = surface::main_surface(&lines).expect("a surface");
+    let sl = surface::along(&main, &gauss, |pts| {
         let r = it.at_points(pts, Backend::Kiddo);
         (0..pts.len())
             .map(|k| sphflume::analysis::pipeline::velocity_at(&r, k))
             .collect()
     });
-    // Compare in the middle wavelength (x in [1, 3]): away from the grid's side edges.
-    let (mut ez, mut et, mut eu, mut ed, mut ec, mut n) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut ez_max: f64 = 0.0;
-    let us_amp = wave.a * wave.om / (wave.k * wave.d).tanh();
-    let eps = 1e-4;
-    for (k, p) in sl.points.iter().enumerate() {
-        if p[0] < 1.0 || p[0] > 3.0 {
-            continue;
-        }
-        let x = p[0];
-        let dz = p[1] - wave.eta(x);
-        ez += dz * dz;
-        ez_max = ez_max.max(dz.abs());
-        et += (sl.theta[k] - wave.slope(x).atan()).powi(2);
-        let use_ = wave.us(x, depth);
-        eu += (sl.us[k] - use_).powi(2);
-        let ds = 2.0 * eps * (1.0 + wave.slope(x).powi(2)).sqrt();
-        let d_e = (wave.us(x + eps, depth) - wave.us(x - eps, depth)) / ds;
-        ed += (sl.dus_ds[k] - d_e).powi(2);
-        ec += (sl.conv[k] - use_ * d_e).powi(2);
-        n += 1.0;
-    }
-    let rms = |e: f64| (e / n).sqrt();
-    let d_amp = us_amp * wave.k;
-    let c_amp = us_amp * d_amp;
+    let (loss, _, _) = extremes(&sl);
     println!(
-        "Airy: {n} points; z rms {:.2e} m (max {:.2e}), θ rms {:.3e} rad, Uₛ rms {:.2}% , ∂Uₛ/∂s rms {:.1}%, Uₛ∂Uₛ/∂s rms {:.1}%",
-        rms(ez),
-        ez_max,
-        rms(et),
-        100.0 * rms(eu) / us_amp,
-        100.0 * rms(ed) / d_amp,
-        100.0 * rms(ec) / c_amp
+        "solitary crest, Gaussian σ = 2h: Uₛ peak lost {:.2} %",
+        100.0 * loss
     );
-    assert!(n > 150.0);
-    assert!(ez_max < 0.5 * dx, "surface off η by {ez_max}");
-    assert!(rms(et) < 0.05, "θ rms {}", rms(et));
-    assert!(rms(eu) / us_amp < 0.02, "Uₛ rms {}", rms(eu) / us_amp);
-    assert!(rms(ed) / d_amp < 0.10, "∂Uₛ/∂s rms {}", rms(ed) / d_amp);
-    assert!(rms(ec) / c_amp < 0.10, "Uₛ∂Uₛ/∂s rms {}", rms(ec) / c_amp);
+    assert!(loss > 0.10, "{loss}");
 }
 
 /// Box–Muller normal deviate.

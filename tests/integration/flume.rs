@@ -125,13 +125,16 @@ fn test_flume_report_on_synthetic_linear_waves() {
         assert!(*kr < 1e-3, "x = {x}: K_r {kr}");
     }
     // (d) break point 14.55 m: depth 0.145 m, H_b at the 14.5 m gauge, ξ = 0.1/√(H_b/L0).
-    let (xb, db, hb, xi, kind) = rep.breaker.clone().unwrap();
-    assert_eq!(xb, 14.55);
-    assert!((db - 0.145).abs() < 1e-9, "{db}");
-    assert!((hb - height(14.5)).abs() < 2e-3 * hb);
+    let b = rep.breaker.clone().unwrap();
+    assert_eq!(b.x, 14.55);
+    assert!((b.depth - 0.145).abs() < 1e-9, "{}", b.depth);
+    assert!((b.height - height(14.5)).abs() < 2e-3 * b.height);
     let l0 = 9.81 * 4.0 / (2.0 * std::f64::consts::PI);
-    assert!((xi - 0.1 / (hb / l0).sqrt()).abs() < 1e-3 * xi);
-    assert_eq!(kind, "plunging");
+    assert!((b.iribarren - 0.1 / (b.height / l0).sqrt()).abs() < 1e-3 * b.iribarren);
+    assert_eq!(b.kind, "plunging");
+    // The sections and the reach are the scene's `[report]`.
+    assert_eq!(rep.sections, [14.6, 14.5, 13.66, 12.46]);
+    assert_eq!(rep.reach, Some([14.0, 15.5]));
     // (f) no splash-down frames nor mean surface written: no surface rows.
     assert!(rep.surface.is_empty());
     write_surface_files(&an);

@@ -52,6 +52,23 @@ fn test_all_range_problems_are_reported_together() {
     );
 }
 
+/// `[report]`: a reach run backwards and a section outside the domain are each named with
+/// their field and the allowed range.
+#[test]
+fn test_report_places_are_checked_against_the_domain() {
+    let text = format!("{DAM}\n[report]\nsections = [1.0, 99.0]\nreach = [2.0, 1.0]\n");
+    let e = scene::from_str("bad.toml", &text, &[]).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("report.sections[1] = 99"), "{msg}");
+    assert!(msg.contains("report.reach = [2, 1]"), "{msg}");
+    assert!(!msg.contains("report.sections[0]"), "{msg}");
+    let good = text
+        .replace("[1.0, 99.0]", "[1.0]")
+        .replace("[2.0, 1.0]", "[0.5, 2.0]");
+    let r = scene::from_str("good.toml", &good, &[]).unwrap();
+    assert_eq!(r.scene.report.unwrap().reach, [0.5, 2.0]);
+}
+
 #[test]
 fn test_sound_speed_too_low_for_expected_velocity() {
     // √(2 g · 2 m) = 6.26 m/s; at Mach ≤ 0.1 c must be ≥ 62.6 m/s.
