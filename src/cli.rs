@@ -121,8 +121,8 @@ pub enum Command {
         #[arg(long)]
         column: Option<String>,
         /// Denominator mean: measured (Willmott 1981) or pooled.
-        #[arg(long, default_value = "measured")]
-        variant: String,
+        #[arg(long, value_enum, default_value_t = crate::cli_analysis::VariantArg::Measured)]
+        variant: crate::cli_analysis::VariantArg,
     },
 }
 
@@ -256,7 +256,7 @@ pub fn run(cli: Cli) -> Result<()> {
             measured,
             column,
             variant,
-        } => crate::cli_analysis::compare(&model, &measured, column.as_deref(), &variant),
+        } => crate::cli_analysis::compare(&model, &measured, column.as_deref(), variant),
         Command::Verify {
             tier,
             case,

@@ -36,12 +36,12 @@ pub struct InterpolateArgs {
     /// h/Σ (default: the snapshot's scene, else the scene default 1.5); allowed 1.0–4.0.
     #[arg(long)]
     pub hdx: Option<f64>,
-    /// shepard or first-order.
-    #[arg(long, default_value = "shepard")]
-    pub method: String,
-    /// auto, cells or kiddo.
-    #[arg(long, default_value = "auto")]
-    pub backend: String,
+    /// Interpolation order.
+    #[arg(long, value_enum, default_value_t = MethodArg::Shepard)]
+    pub method: MethodArg,
+    /// Where candidate particles come from.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
     /// Frame of a multi-frame file (default: the last).
     #[arg(long)]
     pub frame: Option<usize>,
@@ -64,6 +64,69 @@ pub struct InterpolateArgs {
     /// Print a JSON line with read, tree-build, query and write times.
     #[arg(long)]
     pub timings: bool,
+}
+
+/// `--method`: the command line's names of [`Method`].
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum MethodArg {
+    /// Shepard-normalised SPH sum.
+    Shepard,
+    /// Linear moving least squares.
+    FirstOrder,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Shepard => Method::Shepard,
+            MethodArg::FirstOrder => Method::FirstOrder,
+        }
+    }
+}
+
+/// `--backend`: the command line's names of [`Backend`].
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum BackendArg {
+    /// Cells for grids, the tree for points.
+    Auto,
+    /// Particles binned in cells of one support radius.
+    Cells,
+    /// kiddo k-d tree radius queries.
+    Kiddo,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Auto => Backend::Auto,
+            BackendArg::Cells => Backend::Cells,
+            BackendArg::Kiddo => Backend::Kiddo,
+        }
+    }
+}
+
+/// `compare --variant`: which mean enters Willmott's denominator.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum VariantArg {
+    /// The measured mean (Willmott 1981).
+    Measured,
+    /// The mean of model and measurement together.
+    Pooled,
+}
+
+impl From<VariantArg> for Variant {
+    fn from(v: VariantArg) -> Self {
+        match v {
+            VariantArg::Measured => Variant::MeasuredMean,
+            VariantArg::Pooled => Variant::PooledMean,
+        }
+    }
+}
+
+/// The command-line name of a value.
+fn arg_name(v: impl clap::ValueEnum) -> String {
+    v.to_possible_value()
+        .map_or_else(String::new, |p| p.get_name().to_string())
 }
 
 /// `interpolate`'s default zlib level (BENCHMARKS.md, "The one-shot interpolate").
@@ -156,25 +219,7 @@ fn parse_grid(text: &str) -> Result<Grid> {
 
 /// One frame onto one grid.
 pub fn interpolate(a: InterpolateArgs) -> Result<()> {
-    let method = match a.method.as_str() {
-        "shepard" => Method::Shepard,
-        "first-order" => Method::FirstOrder,
-        m => {
-            return Err(input_err(anyhow!(
-                "--method {m}: allowed shepard, first-order"
-            )))
-        }
-    };
-    let backend = match a.backend.as_str() {
-        "auto" => Backend::Auto,
-        "cells" => Backend::Cells,
-        "kiddo" => Backend::Kiddo,
-        b => {
-            return Err(input_err(anyhow!(
-                "--backend {b}: allowed auto, cells, kiddo"
-            )))
-        }
-    };
+    let (method, backend) = (Method::from(a.method), Backend::from(a.backend));
     if let Err(allowed) = sphflume::analysis::spec::coverage_min_allowed(a.coverage_min) {
         return Err(input_err(anyhow!(
             "--coverage-min {}: allowed {allowed}",
@@ -274,8 +319,8 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
         "# sphflume interpolate --input {} --grid {} --method {} --backend {} (h = {} m, Σ = {} m)",
         a.input.display(),
         a.grid,
-        a.method,
-        a.backend,
+        arg_name(a.method),
+        arg_name(a.backend),
         set.h,
         spacing
     );
@@ -307,8 +352,8 @@ pub fn interpolate(a: InterpolateArgs) -> Result<()> {
                 "nodes": grid.len(),
                 "wet_nodes": wet,
                 "threads": rayon::current_num_threads(),
-                "method": a.method,
-                "backend": a.backend,
+                "method": arg_name(a.method),
+                "backend": arg_name(a.backend),
                 "read_s": read_s,
                 "tree_build_s": tree_s,
                 "query_s": query_s,
@@ -391,16 +436,13 @@ fn read_series(path: &Path, column: Option<&str>) -> Result<(Vec<f64>, Vec<f64>)
 }
 
 /// Willmott's d (and RMSE, bias) as a JSON line.
-pub fn compare(model: &Path, measured: &Path, column: Option<&str>, variant: &str) -> Result<()> {
-    let variant = match variant {
-        "measured" => Variant::MeasuredMean,
-        "pooled" => Variant::PooledMean,
-        v => {
-            return Err(input_err(anyhow!(
-                "--variant {v}: allowed measured, pooled"
-            )))
-        }
-    };
+pub fn compare(
+    model: &Path,
+    measured: &Path,
+    column: Option<&str>,
+    variant: VariantArg,
+) -> Result<()> {
+    let variant = Variant::from(variant);
     let (mx, my) = read_series(model, column)?;
     let (ox, oy) = read_series(measured, column)?;
     let at: Vec<f64> = if mx == ox {

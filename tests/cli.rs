@@ -283,7 +283,7 @@ fn test_analysis_commands_and_their_bad_input() {
         (vec!["--grid", "1,0,0.05,0,1,0.05"], "x1 > x0"),
         (
             vec!["--grid", "0,1,0.05,0,1,0.05", "--method", "cubic"],
-            "allowed shepard, first-order",
+            "possible values: shepard, first-order",
         ),
         (
             vec!["--grid", "0,1,0.05,0,1,0.05", "--hdx", "0.5"],
