@@ -247,6 +247,9 @@ pub fn read_frame(
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
+    // Only the PySPH reader takes options.
+    #[cfg(not(feature = "hdf5"))]
+    let _ = opts;
     // (frame, whether the file carries its time: a PartVTK head, a PySPH file's).
     let (mut c, own) = match ext.as_str() {
         "csv" | "txt" => super::cloud::read_csv_timed(&f.path, map, rule)?,

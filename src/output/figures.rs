@@ -277,7 +277,16 @@ where
     .enumerate()
     {
         let ys: Vec<Vec<Real>> = curves.iter().map(|(_, l)| get(l)).collect();
-        let m = robust_max(&ys.concat()) * 1.1;
+        // Uₛ in full (its peaks are what the figure is for); the convective term without its
+        // 2 % largest values, the jet tip's spikes.
+        let m = if pi == 0 {
+            ys.iter()
+                .flatten()
+                .filter(|x| x.is_finite())
+                .fold(1e-12, |a: Real, x| a.max(x.abs()))
+        } else {
+            robust_max(&ys.concat())
+        } * 1.1;
         let mut chart = ChartBuilder::on(&panels[pi])
             .margin(10)
             .x_label_area_size(35)
