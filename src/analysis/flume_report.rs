@@ -205,8 +205,20 @@ struct MeanGrid {
     counts: Vec<Real>,
 }
 
-/// A Fig. 7 band: its name, the z range of its nodes and ω's [min, median, max] there.
-pub type Band = (String, [Real; 2], [Real; 3]);
+/// A Fig. 7 band: its name, the z range of its nodes and ω's extremes and median there.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Band {
+    /// Which band ("upper column …", "near the bed …").
+    pub name: String,
+    /// z of its lowest and highest node (m).
+    pub z: [Real; 2],
+    /// Least ω (1/s).
+    pub min: Real,
+    /// Median ω (1/s).
+    pub median: Real,
+    /// Largest ω (1/s).
+    pub max: Real,
+}
 
 /// ω of the time-mean velocity at the paper's Fig. 7 measuring points, from the finest mean
 /// grid of run directory `dir` whose x range holds them.
@@ -324,8 +336,13 @@ fn fig7_bands(
                 v.iter().map(|p| p.0).fold(Real::MIN, Real::max),
             ];
             v.sort_by(|a, b| a.1.total_cmp(&b.1));
-            let med = v[v.len() / 2].1;
-            Some((name.to_string(), zr, [v[0].1, med, v[v.len() - 1].1]))
+            Some(Band {
+                name: name.to_string(),
+                z: zr,
+                min: v[0].1,
+                median: v[v.len() / 2].1,
+                max: v[v.len() - 1].1,
+            })
         })
         .collect()
 }
@@ -865,11 +882,11 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
             rep.sections[0],
             rep.coverage_min
         );
-        for (name, zr, [lo, med, hi]) in &rep.section0_vorticity {
+        for b in &rep.section0_vorticity {
             let _ = writeln!(
                 md,
-                "| {name} | {:.3} to {:.3} | {lo:.2} | {med:.2} | {hi:.2} |",
-                zr[0], zr[1]
+                "| {} | {:.3} to {:.3} | {:.2} | {:.2} | {:.2} |",
+                b.name, b.z[0], b.z[1], b.min, b.median, b.max
             );
         }
         md.push('\n');
@@ -1032,15 +1049,15 @@ mod tests {
         assert_eq!(b.len(), 2);
         // Still water is the top node, its ω one-sided from below (the node above has
         // too few samples): 8, not a difference across the air's slope of 50.
-        let (_, zr, [lo, _, hi]) = &b[0];
-        assert!(near(zr[0], -0.07) && near(zr[1], 0.0), "{zr:?}");
-        assert!(near(*lo, 1.0) && near(*hi, 8.0), "{lo} {hi}");
-        let (_, zr, [lo, med, hi]) = &b[1];
-        assert!(near(zr[0], -0.13) && near(zr[1], -0.10), "{zr:?}");
-        assert!(near(*lo, 1.0) && near(*med, 1.0) && near(*hi, 1.0));
+        let u = &b[0];
+        assert!(near(u.z[0], -0.07) && near(u.z[1], 0.0), "{u:?}");
+        assert!(near(u.min, 1.0) && near(u.max, 8.0), "{u:?}");
+        let n = &b[1];
+        assert!(near(n.z[0], -0.13) && near(n.z[1], -0.10), "{n:?}");
+        assert!(near(n.min, 1.0) && near(n.median, 1.0) && near(n.max, 1.0));
         // Wet in 20 samples over 30 waves: the layer is left out, down to −0.045 m.
         let b = fig7_bands(&grid(20.0), 14.6, 0.0, 30.0, bed);
-        assert!(near(b[0].2[2], 1.0), "{:?}", b[0].2);
-        assert!(near(b[0].1[1], -0.045), "{:?}", b[0].1);
+        assert!(near(b[0].max, 1.0), "{:?}", b[0]);
+        assert!(near(b[0].z[1], -0.045), "{:?}", b[0]);
     }
 }

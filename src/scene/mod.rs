@@ -209,7 +209,23 @@ pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, Sce
         toml::from_str(text).map_err(|e| parse_err(describe(text, &e)))?
     } else {
         let mut table = extend(name, table, 0)?;
+        // Optional terms a `key=false` switched off: switching one off again is no change
+        // (a case that runs a variant without a term, under a user's `--set` without it).
+        let mut off: Vec<String> = Vec::new();
         for s in sets {
+            let turns_off = s
+                .split_once('=')
+                .filter(|(_, v)| v.trim() == "false")
+                .map(|(k, _)| k.trim().to_string());
+            if let Some(k) = &turns_off {
+                if off.contains(k) {
+                    continue;
+                }
+                let parts: Vec<&str> = k.split('.').collect();
+                if table_at(&table, &parts) {
+                    off.push(k.clone());
+                }
+            }
             apply_set(&mut table, s)?;
         }
         // Through text again, so that an error has a position to name the field by.
@@ -290,6 +306,19 @@ pub(crate) fn describe(text: &str, e: &toml::de::Error) -> String {
 /// Apply one `key.path=value` override. The value is a TOML literal (`0.02`, `true`,
 /// `[1, 2]`, `{ phi = 0.01 }`); anything that does not parse as one is taken as a string.
 /// Numeric path parts index arrays (`walls.0.condition=free-slip`).
+/// Whether `parts` names a table in `table`.
+fn table_at(table: &toml::Table, parts: &[&str]) -> bool {
+    let mut cur = table;
+    for (k, part) in parts.iter().enumerate() {
+        match cur.get(*part) {
+            Some(toml::Value::Table(_)) if k + 1 == parts.len() => return true,
+            Some(toml::Value::Table(t)) => cur = t,
+            _ => return false,
+        }
+    }
+    false
+}
+
 fn apply_set(table: &mut toml::Table, assignment: &str) -> Result<(), SceneError> {
     let bad = |message: &str| SceneError::BadSet {
         assignment: assignment.to_string(),
@@ -383,6 +412,28 @@ mod tests {
 
     /// An array of tables in the extending file replaces the base's whole; a missing base,
     /// a base of the wrong type and a chain that never ends are errors naming `extends`.
+    #[test]
+    fn a_term_switched_off_twice_stays_off() {
+        let text = include_str!("../../verification/taylor_green/scene.toml");
+        let on = from_str("tg", text, &[]).unwrap();
+        assert!(on.scene.physics.shifting.is_some());
+        let twice = [
+            "physics.shifting=false".to_string(),
+            "physics.shifting=false".to_string(),
+        ];
+        let off = from_str("tg", text, &twice).unwrap();
+        assert!(off.scene.physics.shifting.is_none());
+        // A boolean that is absent still takes `false`, and a bad value still fails.
+        let one = from_str("tg", text, &["time.one_search=false".to_string()]).unwrap();
+        assert!(!one.scene.time.one_search);
+        assert!(from_str(
+            "tg",
+            text,
+            &["physics.xsph=false".into(), "physics.xsph=3".into()]
+        )
+        .is_err());
+    }
+
     #[test]
     fn extends_replaces_arrays_and_names_a_bad_base() {
         let dir = std::env::temp_dir().join(format!("sphflume-extends-{}", std::process::id()));
