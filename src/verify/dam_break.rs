@@ -72,6 +72,8 @@ pub struct DamBreakErrors {
     pub ko_shift: Real,
     /// Largest Mach number over the run and before the front reaches Z = 3.9.
     pub max_mach: [Real; 2],
+    /// The front Z = x/a at T = 2 (NaN if the run ends before).
+    pub front_t2: Real,
 }
 
 /// Table points compared: T ∈ [0.8, 3.3] (DB-1/DB-2) and, because the tank is 4a long,
@@ -155,6 +157,7 @@ impl DamBreakTracker {
             ko_rms,
             ko_shift,
             max_mach: self.max_mach,
+            front_t2: interp(&front, 2.0).unwrap_or(Real::NAN),
         }
     }
 }
@@ -168,6 +171,7 @@ impl DamBreakErrors {
         out.push("DB-1 raw front error min", self.front_raw[0], "relative");
         out.push("DB-1 raw front error max", self.front_raw[1], "relative");
         out.push("DB-3 residual height max", self.height_max, "relative");
+        out.push("front Z = x/a at T = 2", self.front_t2, "a");
         out.push("K&O front rms after shift", self.ko_rms, "relative");
         out.push("K&O best shift", self.ko_shift, "T units");
         out.push(

@@ -506,21 +506,19 @@ pub fn run_suite(
                 ));
             }
         }
-        if runs.len() < 2 {
-            for t in &spec.trend {
+        for t in &spec.trend {
+            if runs.len() < t.runs_needed() {
                 suite.not_evaluated.push((
                     def.name.into(),
                     format!(
-                        "trend {} `{}`: needs two resolutions, this tier runs {}",
+                        "trend {} `{}`: needs {} resolutions, this tier runs {}",
                         t.id,
                         t.metric,
+                        t.runs_needed(),
                         runs.len()
                     ),
                 ));
-            }
-        }
-        if runs.len() >= 2 {
-            for t in &spec.trend {
+            } else {
                 for m in trend(t, &runs, smoke) {
                     suite.trends.push((def.name.into(), m));
                 }
@@ -535,7 +533,22 @@ pub fn run_suite(
 /// whole range, ln(|e_first|/|e_last|)/ln(n_last/n_first), must reach it. A missing, zero or
 /// non-finite value fails (an infinite coarsest value would give a ratio of 0).
 fn trend(t: &spec::Trend, runs: &[CaseRun], smoke: bool) -> Vec<Metric> {
-    let values: Vec<Option<Real>> = runs.iter().map(|r| r.get(&t.metric)).collect();
+    let raw: Vec<Option<Real>> = runs.iter().map(|r| r.get(&t.metric)).collect();
+    // A self-convergence trend reads the change from each resolution to the next, placed at
+    // the finer of the two.
+    let (values, runs, what): (Vec<Option<Real>>, &[CaseRun], &str) = match t.kind {
+        spec::TrendKind::Error => (raw, runs, ""),
+        spec::TrendKind::SelfConvergence => (
+            raw.windows(2)
+                .map(|w| match (w[0], w[1]) {
+                    (Some(a), Some(b)) => Some(b - a),
+                    _ => None,
+                })
+                .collect(),
+            &runs[1..],
+            " change from the resolution before",
+        ),
+    };
     let finite = |v: Option<Real>| v.filter(|x| x.is_finite() && *x != 0.0).map(Real::abs);
     let mut worst_ratio = EMPTY;
     for w in values.windows(2) {
@@ -554,7 +567,7 @@ fn trend(t: &spec::Trend, runs: &[CaseRun], smoke: bool) -> Vec<Metric> {
     let mut out = vec![Metric {
         id: t.id.clone(),
         name: format!(
-            "|{}| worst ratio of one resolution to the next ({})",
+            "|{}|{what} worst ratio of one resolution to the next ({})",
             t.metric,
             names.join(" → ")
         ),
@@ -655,6 +668,7 @@ mod tests {
             metric: "e".into(),
             basis: String::new(),
             min_order,
+            kind: spec::TrendKind::Error,
         };
         let pass = |errs: &[Option<Real>], p: Option<Real>| {
             trend(&t(p), &runs(errs), false).iter().all(|m| m.pass)

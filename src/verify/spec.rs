@@ -98,6 +98,32 @@ pub struct Trend {
     /// Least observed order p = ln(e_coarsest/e_finest)/ln(n_finest/n_coarsest).
     #[serde(default)]
     pub min_order: Option<Real>,
+    /// What shrinks: the metric itself (an error against a reference, the default) or its
+    /// change from one resolution to the next (a quantity without an exact value, converging
+    /// to its own limit; needs three resolutions).
+    #[serde(default)]
+    pub kind: TrendKind,
+}
+
+/// What a trend asks to shrink with resolution.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrendKind {
+    /// |metric|, an error.
+    #[default]
+    Error,
+    /// |metric at one resolution − metric at the next|.
+    SelfConvergence,
+}
+
+impl Trend {
+    /// Resolutions the trend needs.
+    pub fn runs_needed(&self) -> usize {
+        match self.kind {
+            TrendKind::Error => 2,
+            TrendKind::SelfConvergence => 3,
+        }
+    }
 }
 
 impl CaseSpec {
