@@ -834,14 +834,16 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
     // The sections shoreward last, as along the flume.
     let mut at = rep.sections.clone();
     at.sort_by(Real::total_cmp);
+    let head: Vec<String> = ["run", "Σ (m)", "particles", "wall time (s)"]
+        .map(String::from)
+        .into_iter()
+        .chain(at.iter().map(|x| format!("x = {x}")))
+        .collect();
     let _ = writeln!(
         md,
-        "| run | Σ (m) | particles | wall time (s) | {} |\n|---|---|---|---|{}",
-        at.iter()
-            .map(|x| format!("x = {x}"))
-            .collect::<Vec<_>>()
-            .join(" | "),
-        "---|".repeat(at.len())
+        "| {} |\n|{}",
+        head.join(" | "),
+        "---|".repeat(head.len())
     );
     for d in std::iter::once(dir.to_path_buf()).chain(others.iter().cloned()) {
         let stats: RunStats = std::fs::read_to_string(d.join("run.json"))
@@ -859,19 +861,16 @@ pub fn write(dir: &Path, others: &[PathBuf]) -> Result<PathBuf, String> {
                     .and_then(|(_, s)| s.map(|s| format!("{:.4}", s.crest)))
             })
         };
-        let cells: Vec<String> = at
-            .iter()
-            .map(|&x| crest(x).unwrap_or_else(|| "—".into()))
-            .collect();
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {:.0} | {} |",
-            d.display(),
-            stats.spacing,
-            stats.particles,
-            stats.wall_seconds,
-            cells.join(" | ")
-        );
+        let cells: Vec<String> = [
+            d.display().to_string(),
+            stats.spacing.to_string(),
+            stats.particles.to_string(),
+            format!("{:.0}", stats.wall_seconds),
+        ]
+        .into_iter()
+        .chain(at.iter().map(|&x| crest(x).unwrap_or_else(|| "—".into())))
+        .collect();
+        let _ = writeln!(md, "| {} |", cells.join(" | "));
     }
     md.push_str("\nNo measured crest heights are available here (the paper's Fig. 4 data are not published): the table compares resolutions with each other.\n");
     let _ = writeln!(md, "\n## (f) Vorticity and surface velocity\n");

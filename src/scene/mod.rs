@@ -225,6 +225,10 @@ pub fn from_str(name: &str, text: &str, sets: &[String]) -> Result<Resolved, Sce
                 if table_at(&table, &parts) {
                     off.push(k.clone());
                 }
+            } else if let Some((k, _)) = s.split_once('=') {
+                // Setting a term (or a key inside it) again brings it back: the last wins.
+                let k = k.trim();
+                off.retain(|o| k != o && !k.starts_with(&format!("{o}.")));
             }
             apply_set(&mut table, s)?;
         }
@@ -303,9 +307,6 @@ pub(crate) fn describe(text: &str, e: &toml::de::Error) -> String {
     format!("field {field}: {msg}")
 }
 
-/// Apply one `key.path=value` override. The value is a TOML literal (`0.02`, `true`,
-/// `[1, 2]`, `{ phi = 0.01 }`); anything that does not parse as one is taken as a string.
-/// Numeric path parts index arrays (`walls.0.condition=free-slip`).
 /// Whether `parts` names a table in `table`.
 fn table_at(table: &toml::Table, parts: &[&str]) -> bool {
     let mut cur = table;
@@ -319,6 +320,9 @@ fn table_at(table: &toml::Table, parts: &[&str]) -> bool {
     false
 }
 
+/// Apply one `key.path=value` override. The value is a TOML literal (`0.02`, `true`,
+/// `[1, 2]`, `{ phi = 0.01 }`); anything that does not parse as one is taken as a string.
+/// Numeric path parts index arrays (`walls.0.condition=free-slip`).
 fn apply_set(table: &mut toml::Table, assignment: &str) -> Result<(), SceneError> {
     let bad = |message: &str| SceneError::BadSet {
         assignment: assignment.to_string(),
@@ -410,8 +414,8 @@ mod tests {
         assert_eq!(quick.scene.walls.len(), 2);
     }
 
-    /// An array of tables in the extending file replaces the base's whole; a missing base,
-    /// a base of the wrong type and a chain that never ends are errors naming `extends`.
+    /// A term switched off twice stays off (a case's variant without a term under a user's
+    /// `--set` without it); set again in between, the last assignment wins.
     #[test]
     fn a_term_switched_off_twice_stays_off() {
         let text = include_str!("../../verification/taylor_green/scene.toml");
@@ -434,6 +438,8 @@ mod tests {
         .is_err());
     }
 
+    /// An array of tables in the extending file replaces the base's whole; a missing base,
+    /// a base of the wrong type and a chain that never ends are errors naming `extends`.
     #[test]
     fn extends_replaces_arrays_and_names_a_bad_base() {
         let dir = std::env::temp_dir().join(format!("sphflume-extends-{}", std::process::id()));
