@@ -333,9 +333,10 @@ pub fn local_fit(s: &[Real], f: &[Real], sigma: Real, degree: usize) -> (Vec<Rea
         }
         if let Some(c) = solve(&mut a, &mut b, m) {
             val[k] = c[0];
-            slope[k] = if m > 1 { c[1] / sigma } else { Real::NAN };
+            slope[k] = c[1] / sigma;
         }
     }
+    // An average has no slope of its own: differences of the averaged values.
     if m == 1 {
         slope = derivative(s, &val);
     }

@@ -54,6 +54,27 @@ pub const MAX_PARTICLES: Real = 2e7;
 /// Walls must close the fluid below and at the sides: a ray from every particle on a block's
 /// edge, along gravity and both ways across it, has to meet a wall inside the domain, or the
 /// water would run out of the domain (and the guard would stop the run later, less clearly).
+/// `[report]`: every section and the reach within the domain's x range `[lo, hi]`.
+fn report_places(r: &Report, [lo, hi]: [Real; 2], c: &mut Checker) {
+    let inside = format!("within the domain's x, [{lo}, {hi}] m");
+    for (k, x) in r.sections.iter().enumerate() {
+        if !(x.is_finite() && (lo..=hi).contains(x)) {
+            c.push(&format!("report.sections[{k}]"), x, &inside);
+        }
+    }
+    if r.sections.is_empty() {
+        c.push("report.sections", "[]", "at least one section");
+    }
+    let [a, b] = r.reach;
+    if !(a.is_finite() && b.is_finite() && a < b && a >= lo && b <= hi) {
+        c.push(
+            "report.reach",
+            format!("[{a}, {b}]"),
+            &format!("[x0, x1] with x0 < x1, {inside}"),
+        );
+    }
+}
+
 fn open_sides(s: &Scene, c: &mut Checker) {
     let f = &s.fluid;
     let ws = WallSet::new(&s.walls);
@@ -549,24 +570,7 @@ pub fn validate(s: &Scene) -> Result<Facts, Vec<Problem>> {
         c.0.extend(a.problems("analysis", f.spacing));
     }
     if let Some(r) = &s.report {
-        let (lo, hi) = (s.domain.min[0], s.domain.max[0]);
-        let inside = format!("within the domain's x, [{lo}, {hi}] m");
-        for (k, x) in r.sections.iter().enumerate() {
-            if !(x.is_finite() && (lo..=hi).contains(x)) {
-                c.push(&format!("report.sections[{k}]"), x, &inside);
-            }
-        }
-        if r.sections.is_empty() {
-            c.push("report.sections", "[]", "at least one section");
-        }
-        let [a, b] = r.reach;
-        if !(a.is_finite() && b.is_finite() && a < b && a >= lo && b <= hi) {
-            c.push(
-                "report.reach",
-                format!("[{a}, {b}]"),
-                &format!("[x0, x1] with x0 < x1, {inside}"),
-            );
-        }
+        report_places(r, [s.domain.min[0], s.domain.max[0]], &mut c);
     }
     if !c.0.is_empty() {
         return Err(c.0);

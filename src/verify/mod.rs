@@ -585,7 +585,7 @@ fn trend(t: &spec::Trend, runs: &[CaseRun], smoke: bool) -> Vec<Metric> {
             "—".into()
         },
         name: format!(
-            "|{}| observed order {} → {}",
+            "|{}|{what} observed order {} → {}",
             t.metric,
             names[0],
             names[names.len() - 1]

@@ -30,18 +30,18 @@ pub fn series(z: Real, t: Real, f: Real, nu: Real, l: Real) -> Real {
     u
 }
 
-/// The rms of u − series over the particles ((z, t), u), relative to the steady centreline
+/// The rms of u − series(t) over the particles (z, u), relative to the steady centreline
 /// speed F/(8ν) of the unit-width channel, for walls a distance `l` apart, the lower at
 /// z = −`shift`. No particle, or a NaN, gives NaN.
 fn profile_error(
-    particles: impl Iterator<Item = ((Real, Real), Real)>,
+    particles: impl Iterator<Item = (Real, Real)>,
+    t: Real,
     f: Real,
     nu: Real,
-    l: Real,
-    shift: Real,
+    (l, shift): (Real, Real),
 ) -> Real {
     let (mut sq, mut n) = (0.0, 0.0);
-    for ((z, t), u) in particles {
+    for (z, u) in particles {
         let e = u - series(z + shift, t, f, nu, l);
         sq += e * e;
         n += 1.0;
@@ -70,16 +70,14 @@ impl FrameSink for Tracker {
     }
     fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
         let f = &sim.fluid;
-        let at = |z: Real| (z, sim.t);
-        let pts = f.pos.iter().zip(&f.vel).map(|(p, v)| (at(p[1]), v[0]));
+        let pts = f.pos.iter().zip(&f.vel).map(|(p, v)| (p[1], v[0]));
         if sim.t > 0.0 {
-            let (w, l) = (self.spacing, 1.0);
-            self.errors.push((
-                sim.t,
-                profile_error(pts.clone(), self.force, self.nu, l, 0.0),
-            ));
+            let (t, w) = (sim.t, self.spacing);
+            let mirror = profile_error(pts.clone(), t, self.force, self.nu, (1.0, 0.0));
+            self.errors.push((t, mirror));
+            let ghost = (1.0 + w, 0.5 * w);
             self.errors_ghost
-                .push(profile_error(pts, self.force, self.nu, l + w, 0.5 * w));
+                .push(profile_error(pts, t, self.force, self.nu, ghost));
         }
         if [1.0, 2.0, 5.0]
             .iter()
@@ -212,9 +210,9 @@ mod tests {
             let pts = (0..40).map(move |i| {
                 let z = (i as Real + 0.5) / 40.0;
                 let u = scale * series(z, t, f, nu, 1.0);
-                ((z, t), if nan && i == 7 { Real::NAN } else { u })
+                (z, if nan && i == 7 { Real::NAN } else { u })
             });
-            profile_error(pts, f, nu, 1.0, 0.0)
+            profile_error(pts, t, f, nu, (1.0, 0.0))
         };
         assert!(err(1.0, false) < 1e-12);
         assert!(crate::verify::case_passes(
@@ -234,6 +232,6 @@ mod tests {
             metric,
             err(1.0, true)
         ));
-        assert!(profile_error(std::iter::empty(), f, nu, 1.0, 0.0).is_nan());
+        assert!(profile_error(std::iter::empty(), t, f, nu, (1.0, 0.0)).is_nan());
     }
 }

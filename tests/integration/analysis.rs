@@ -263,6 +263,14 @@ impl Airy {
     }
 }
 
+/// The analysis's default surface settings, sampled `depth` below the line.
+fn defaults(depth: f64) -> SurfaceSpec {
+    SurfaceSpec {
+        depth,
+        ..SurfaceSpec::default()
+    }
+}
+
 /// Particles in layers that follow the surface η over a flat bed at −d: columns Σ apart,
 /// layer j at z = −d + (j + ½) Σ (d + η)/d, each jittered by ±`jit`·Σ, volumes Σ²(d + η)/d.
 /// A flowing free surface is a material line, so an SPH surface's particles lie in such
@@ -292,15 +300,15 @@ pub fn layers(
     (pos, vol)
 }
 
-/// The traced line of particles (`pos`, `vol`) carrying `vel`, with the analysis's default
-/// settings for particle spacing `sig` (h = 1.5Σ) on a surface grid of step `gdx` over
-/// `gx` × `gz`, sampled `depth` below the line.
-fn trace_defaults(
+/// The traced line of particles (`pos`, `vol`) carrying `vel`, with the `[analysis.surface]`
+/// settings `spec` as the analysis resolves them, for particle spacing `sig` (h = 1.5Σ) on a
+/// surface grid of step `gdx` over `gx` × `gz`.
+fn trace(
     (pos, vol): (Vec<[f64; 2]>, Vec<f64>),
     vel: impl Fn([f64; 2]) -> (f64, f64),
     sig: f64,
     (gx, gz, gdx): ([f64; 2], [f64; 2], f64),
-    depth: f64,
+    spec: &SurfaceSpec,
 ) -> surface::SurfaceLine {
     let u: Vec<f64> = pos.iter().map(|&p| vel(p).0).collect();
     let w: Vec<f64> = pos.iter().map(|&p| vel(p).1).collect();
@@ -308,11 +316,7 @@ fn trace_defaults(
     let g = Grid::new("surf", gx, gz, gdx, gdx);
     let lines = surface::contours(&g, &it.on_grid(&g, Backend::Cells).coverage, 0.5);
     let main = surface::main_surface(&lines).expect("a surface");
-    let spec = SurfaceSpec {
-        depth,
-        ..SurfaceSpec::default()
-    };
-    let set = surface::AlongSettings::resolve(&spec, 1.5 * sig, gdx);
+    let set = surface::AlongSettings::resolve(spec, 1.5 * sig, gdx);
     surface::along(&main, &set, |pts| {
         let r = it.at_points(pts, Backend::Kiddo);
         (0..pts.len())
@@ -347,7 +351,7 @@ fn airy_wave_surface_theta_and_surface_velocity() {
     let us_amp = wave.a * wave.om / (wave.k * wave.d).tanh();
     let (d_amp, c_amp) = (us_amp * wave.k, us_amp * us_amp * wave.k);
     for (name, particles, gated) in [("layers", on_layers, true), ("cut lattice", cut, false)] {
-        let sl = trace_defaults(particles, |p| wave.vel(p), dx, window, depth);
+        let sl = trace(particles, |p| wave.vel(p), dx, window, &defaults(depth));
         let (mut ez_max, mut et, mut eu, mut ed, mut ec, mut n) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
         let eps = 1e-4;
         for (k, p) in sl.points.iter().enumerate() {
@@ -468,7 +472,13 @@ fn solitary_wave_crest_keeps_its_surface_velocity_peak() {
         )
     };
     for seed in [5, 11, 23] {
-        let sl = trace_defaults(particles(seed), |p| wave.vel(p), sig, window, depth);
+        let sl = trace(
+            particles(seed),
+            |p| wave.vel(p),
+            sig,
+            window,
+            &defaults(depth),
+        );
         let (loss, dx, dloss) = extremes(&sl);
         println!(
             "solitary crest, seed {seed}: Uₛ peak {peak:.4} m/s lost {:.2} %, {dx:+.4} m off; \
@@ -481,27 +491,14 @@ fn solitary_wave_crest_keeps_its_surface_velocity_peak() {
         assert!(dloss.abs() < 0.10, "deceleration lost {dloss}");
     }
     // The same particles with Gaussian averages of σ = 2h.
-    let (pos, vol) = particles(5);
-    let u: Vec<f64> = pos.iter().map(|&p| wave.vel(p).0).collect();
-    let w: Vec<f64> = pos.iter().map(|&p| wave.vel(p).1).collect();
     let h = 1.5 * sig;
-    let it = interp(Method::FirstOrder, h, &pos, &vol, &[&u, &w], true);
-    let g = Grid::new("crest", window.0, window.1, window.2, window.2);
-    let lines = surface::contours(&g, &it.on_grid(&g, Backend::Cells).coverage, 0.5);
-    let gauss = surface::AlongSettings {
-        ds: window.2,
-        depth,
-        smoothing: 2.0 * h,
-        us_smoothing: 2.0 * h,
-        degree: 0,
+    let gauss = SurfaceSpec {
+        smoothing: Some(2.0 * h),
+        us_smoothing: Some(2.0 * h),
+        fit_degree: 0,
+        ..defaults(depth)
     };
-    let main = surface::main_surface(&lines).expect("a surface");
-    let sl = surface::along(&main, &gauss, |pts| {
-        let r = it.at_points(pts, Backend::Kiddo);
-        (0..pts.len())
-            .map(|k| sphflume::analysis::pipeline::velocity_at(&r, k))
-            .collect()
-    });
+    let sl = trace(particles(5), |p| wave.vel(p), sig, window, &gauss);
     let (loss, _, _) = extremes(&sl);
     println!(
         "solitary crest, Gaussian σ = 2h: Uₛ peak lost {:.2} %",
