@@ -307,7 +307,10 @@ pub fn run(cli: Cli) -> Result<()> {
                 for m in r.metrics.iter().filter(|m| !mode.quiet || !m.pass) {
                     println!(
                         "{:<5} {:<18} {:<22} {:<6} {:<58} {:>11.4e} {}",
-                        if m.pass { "pass" } else { "FAIL" },
+                        match m.verdict() {
+                            "FAIL (known)" => "KNOWN",
+                            v => v,
+                        },
                         r.case,
                         r.resolution,
                         m.id,
@@ -338,6 +341,13 @@ pub fn run(cli: Cli) -> Result<()> {
                     m.id,
                     m.name,
                     m.value
+                );
+            }
+            let known = suite.known_failures().len();
+            if known > 0 {
+                println!(
+                    "{known} known failures of the shipped scheme (KNOWN above; each case \
+                     file names the experiment that explains it)"
                 );
             }
             if !mode.quiet {

@@ -420,13 +420,13 @@ mod tests {
     fn a_term_switched_off_twice_stays_off() {
         let text = include_str!("../../verification/taylor_green/scene.toml");
         let on = from_str("tg", text, &[]).unwrap();
-        assert!(on.scene.physics.shifting.is_some());
+        assert!(on.scene.physics.density_diffusion.is_some());
         let twice = [
-            "physics.shifting=false".to_string(),
-            "physics.shifting=false".to_string(),
+            "physics.density_diffusion=false".to_string(),
+            "physics.density_diffusion=false".to_string(),
         ];
         let off = from_str("tg", text, &twice).unwrap();
-        assert!(off.scene.physics.shifting.is_none());
+        assert!(off.scene.physics.density_diffusion.is_none());
         // A boolean that is absent still takes `false`, and a bad value still fails.
         let one = from_str("tg", text, &["time.one_search=false".to_string()]).unwrap();
         assert!(!one.scene.time.one_search);

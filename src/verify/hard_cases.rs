@@ -338,7 +338,7 @@ mod tests {
     fn the_surf_zone_and_guard_checks_fail_what_they_must() {
         let spec = super::super::spec::CaseSpec::parse(CASE.name, CASE.spec);
         let gated = |run: &CaseRun, key: &str| {
-            super::super::gate(&spec, run, false)
+            super::super::gate(&spec, run, false, true)
                 .into_iter()
                 .find(|m| m.name == key)
                 .unwrap_or_else(|| panic!("{key} not gated"))

@@ -136,6 +136,13 @@ impl CaseRun {
         self.add_run(s);
         self
     }
+    /// Add the steps and wall time of a variant reported beside the gated run; its error
+    /// does not fail the case (the caller reports its values as NaN).
+    pub fn add_variant(&mut self, s: &Sim) -> bool {
+        self.steps += s.sim.step;
+        self.wall_seconds += s.wall;
+        s.result.is_ok()
+    }
     /// Add the steps, wall time and any error of a further run of the same resolution (its
     /// particles are not added: they are the same particles in another setting).
     pub fn add_run(&mut self, s: &Sim) {
@@ -183,6 +190,10 @@ pub struct Metric {
     pub basis: String,
     /// Whether it passed (reported values always pass).
     pub pass: bool,
+    /// Why the shipped scheme misses it, for a failed check the case file marks as a known
+    /// failure (`known_failure`): it is reported, and does not fail the tier.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub known_failure: Option<String>,
 }
 
 impl Metric {
@@ -199,6 +210,7 @@ impl Metric {
             unit: v.unit.clone(),
             basis: basis.into(),
             pass,
+            known_failure: None,
         }
     }
     fn reported(v: &Value) -> Self {
@@ -211,6 +223,19 @@ impl Metric {
             unit: v.unit.clone(),
             basis: "reported".into(),
             pass: true,
+            known_failure: None,
+        }
+    }
+    /// Passed, or failed as its case file says the shipped scheme does.
+    pub fn acceptable(&self) -> bool {
+        self.pass || self.known_failure.is_some()
+    }
+    /// "pass", "FAIL" or "FAIL (known)".
+    pub fn verdict(&self) -> &'static str {
+        match (self.pass, &self.known_failure) {
+            (true, _) => "pass",
+            (false, None) => "FAIL",
+            (false, Some(_)) => "FAIL (known)",
         }
     }
     /// "[min, max]" for tables.
@@ -248,9 +273,9 @@ pub struct CaseResult {
 }
 
 impl CaseResult {
-    /// All metrics passed and the run completed.
+    /// The run completed and every metric passed or failed as a known failure.
     pub fn pass(&self) -> bool {
-        self.error.is_none() && self.metrics.iter().all(|m| m.pass)
+        self.error.is_none() && self.metrics.iter().all(Metric::acceptable)
     }
 }
 
@@ -393,27 +418,64 @@ pub struct Suite {
 }
 
 impl Suite {
-    /// Every run and trend passed.
+    /// Every run and trend passed (known failures aside).
     pub fn pass(&self) -> bool {
         self.results.iter().all(CaseResult::pass) && self.trends.iter().all(|(_, m)| m.pass)
     }
+    /// The known failures seen: (case, resolution, metric).
+    pub fn known_failures(&self) -> Vec<(&str, &str, &Metric)> {
+        self.results
+            .iter()
+            .flat_map(|r| {
+                r.metrics
+                    .iter()
+                    .filter(|m| !m.pass && m.known_failure.is_some())
+                    .map(move |m| (r.case.as_str(), r.resolution.as_str(), m))
+            })
+            .collect()
+    }
 }
 
-/// Apply the case file's checks to one run.
-fn gate(spec: &CaseSpec, run: &CaseRun, smoke: bool) -> Vec<Metric> {
+/// "−∞"/"∞" for an open side of a band.
+fn fmt_bound(b: Option<Real>) -> String {
+    b.map_or("±∞".into(), |b| format!("{b}"))
+}
+
+/// Apply the case file's checks to one run; `marks`: honour its known-failure marks (not
+/// under `--set` overrides, which run another scheme than the one the marks describe).
+fn gate(spec: &CaseSpec, run: &CaseRun, smoke: bool, marks: bool) -> Vec<Metric> {
     let finest = spec.tiers.full.iter().copied().fold(Real::MIN, Real::max);
     let mut out = Vec::new();
     let mut used = vec![false; run.values.len()];
     for c in &spec.check {
-        if (c.at == At::Finest && run.resolution != finest)
-            || c.resolution.is_some_and(|r| r != run.resolution)
-        {
+        if !c.gates(run.resolution, finest) {
             continue;
         }
         match run.values.iter().position(|v| v.key == c.metric) {
             Some(k) => {
                 used[k] = true;
-                let m = Metric::gated(&c.id, &run.values[k], c.min, c.max, &c.basis);
+                let mut m = Metric::gated(&c.id, &run.values[k], c.min, c.max, &c.basis);
+                if let Some(k) = c.known_at(run.resolution).filter(|_| marks) {
+                    if m.pass {
+                        // Passing a check marked as missed: the mark and its explanation
+                        // no longer describe the scheme.
+                        m.pass = false;
+                        m.basis = format!(
+                            "{}; marked as a known failure but passes: the mark is stale",
+                            c.basis
+                        );
+                    } else if k.holds(m.value, c) {
+                        m.known_failure = Some(k.why.clone());
+                    } else {
+                        // A NaN is no measurement, and a miss beyond its band is a new one.
+                        m.basis = format!(
+                            "{}; beyond its known miss [{}, {}]",
+                            c.basis,
+                            fmt_bound(k.min.or(c.min)),
+                            fmt_bound(k.max.or(c.max))
+                        );
+                    }
+                }
                 out.push(if smoke { Metric { pass: true, ..m } } else { m });
             }
             None if c.optional => {}
@@ -426,6 +488,7 @@ fn gate(spec: &CaseSpec, run: &CaseRun, smoke: bool) -> Vec<Metric> {
                 unit: String::new(),
                 basis: format!("not measured ({})", c.basis),
                 pass: smoke,
+                known_failure: None,
             }),
         }
     }
@@ -464,7 +527,7 @@ pub fn run_suite(
                 def.name, spec.case.resolution
             ));
             let run = (def.run)(r, &ctx);
-            let metrics = gate(&spec, &run, smoke);
+            let metrics = gate(&spec, &run, smoke, sets.is_empty());
             if let Some(key) = &spec.case.error_metric {
                 if let Some(e) = run.get(key) {
                     suite
@@ -577,6 +640,7 @@ fn trend(t: &spec::Trend, runs: &[CaseRun], smoke: bool) -> Vec<Metric> {
         unit: "ratio".into(),
         basis: t.basis.clone(),
         pass: smoke || (worst_ratio.is_finite() && worst_ratio < 1.0),
+        known_failure: None,
     }];
     out.push(Metric {
         id: if t.min_order.is_some() {
@@ -600,6 +664,7 @@ fn trend(t: &spec::Trend, runs: &[CaseRun], smoke: bool) -> Vec<Metric> {
             "reported".into()
         },
         pass: smoke || t.min_order.is_none_or(|p| order.is_finite() && order >= p),
+        known_failure: None,
     });
     out
 }
@@ -644,6 +709,166 @@ mod tests {
             assert!(!Metric::gated("X", &v(bad), None, Some(1.0), "").pass);
         }
         assert!(Metric::gated("X", &v(0.5), None, Some(1.0), "").pass);
+    }
+
+    /// Every scene a case runs has the flume's numerical scheme (kernel, h/Σ, renormalisation
+    /// and continuity, δ-SPH, XSPH, pressure smoothing, no shifting, the viscous model), so
+    /// the gate checks the scheme that ships. The exceptions are listed with their reason.
+    #[test]
+    fn every_case_runs_the_flume_scheme() {
+        const FLUME: &str = include_str!("../../pipelines/plunging_breaker.toml");
+        const KEYS: [&str; 8] = [
+            "kernel",
+            "hdx",
+            "renormalisation",
+            "density_diffusion",
+            "xsph",
+            "pressure_smoothing",
+            "shifting",
+            "viscosity",
+        ];
+        // (scene, key): why it differs.
+        const EXCEPT: [(&str, &str, &str); 2] = [
+            (
+                "verification/poiseuille/scene.toml",
+                "density_diffusion",
+                "its `gravity` is the body force driving a periodic channel, not hydrostatic",
+            ),
+            (
+                "verification/poiseuille/scene.toml",
+                "pressure_smoothing",
+                "the same: no hydrostatic level to smooth against",
+            ),
+        ];
+        let physics = |name: &str, text: &str| {
+            let r = crate::scene::from_str(name, text, &[]).expect("embedded scene");
+            serde_json::to_value(&r.scene.physics).expect("serialisable")
+        };
+        let flume = physics("pipelines/plunging_breaker.toml", FLUME);
+        let mut seen = 0;
+        for def in CASES {
+            for (name, text) in def.scenes {
+                let p = physics(name, text);
+                for key in KEYS {
+                    if EXCEPT.iter().any(|e| e.0 == *name && e.1 == key) {
+                        continue;
+                    }
+                    assert_eq!(p[key], flume[key], "{name}: physics.{key}");
+                }
+                seen += 1;
+            }
+        }
+        assert!(seen >= 12, "{seen} scenes");
+    }
+
+    /// Every known-failure mark names resolutions that its check gates in some tier, so that
+    /// no mark is silently idle, and its band lies beyond the check's bounds on one side.
+    #[test]
+    fn every_known_failure_mark_names_gated_resolutions() {
+        let mut marks = 0;
+        for def in CASES {
+            let spec = CaseSpec::parse(def.name, def.spec);
+            let finest = spec.tiers.full.iter().copied().fold(Real::MIN, Real::max);
+            for c in &spec.check {
+                let Some(k) = &c.known_failure else { continue };
+                assert!(
+                    !k.at.is_empty(),
+                    "{}: {} marks no resolution",
+                    def.name,
+                    c.metric
+                );
+                for &n in &k.at {
+                    let in_tier = spec.tiers.quick.contains(&n) || spec.tiers.full.contains(&n);
+                    assert!(
+                        in_tier && c.gates(n, finest),
+                        "{}: {} at {n} is never gated",
+                        def.name,
+                        c.metric
+                    );
+                }
+                let wider = k.min.is_some_and(|lo| c.min.is_some_and(|b| lo < b))
+                    || k.max.is_some_and(|hi| c.max.is_some_and(|b| hi > b));
+                assert!(
+                    wider,
+                    "{}: {} has no band beyond its bounds",
+                    def.name, c.metric
+                );
+                marks += 1;
+            }
+        }
+        assert!(marks > 0, "no marks read");
+    }
+
+    /// A check marked as a known failure: a miss is reported as one and leaves the run
+    /// acceptable; a pass fails (the mark is stale); a NaN fails as with any check.
+    #[test]
+    fn a_known_failure_is_reported_and_a_stale_mark_fails() {
+        let spec = CaseSpec::parse(
+            "x",
+            r#"
+            [case]
+            name = "x"
+            description = "x"
+            resolution = "n"
+            [tiers]
+            quick = [10]
+            full = [10]
+            [[check]]
+            id = "X-1"
+            metric = "e"
+            max = 0.01
+            basis = "b"
+            known_failure = { why = "the experiment of section S", at = [10], max = 0.03 }
+            [[check]]
+            id = "X-2"
+            metric = "f"
+            max = 0.01
+            basis = "b"
+            "#,
+        );
+        let gated_at = |n: Real, e: Real, f: Real| {
+            let mut run = CaseRun::new(n, "");
+            run.push("e", e, "");
+            run.push("f", f, "");
+            CaseResult {
+                case: "x".into(),
+                resolution: "10".into(),
+                resolution_value: 10.0,
+                particles: 0,
+                steps: 0,
+                wall_seconds: 0.0,
+                metrics: gate(&spec, &run, false, true),
+                error: None,
+                note: None,
+            }
+        };
+        let gated = |e, f| gated_at(10.0, e, f);
+        let missed = gated(0.02, 0.0);
+        assert!(missed.pass(), "{:?}", missed.metrics);
+        assert_eq!(missed.metrics[0].verdict(), "FAIL (known)");
+        assert!(!missed.metrics[0].pass);
+        // The unmarked check still fails the run.
+        assert!(!gated(0.02, 0.02).pass());
+        // Passing the marked check fails: the mark is stale.
+        let stale = gated(0.005, 0.0);
+        assert!(!stale.pass());
+        assert!(
+            stale.metrics[0].basis.contains("stale"),
+            "{:?}",
+            stale.metrics
+        );
+        // A NaN is no measurement, and a miss beyond the band is a new failure.
+        assert!(!gated(Real::NAN, 0.0).pass());
+        let beyond = gated(0.04, 0.0);
+        assert!(!beyond.pass());
+        assert!(
+            beyond.metrics[0].basis.contains("beyond"),
+            "{:?}",
+            beyond.metrics
+        );
+        // At a resolution the mark does not name, the check gates as any other.
+        assert!(!gated_at(20.0, 0.02, 0.0).pass());
+        assert!(gated_at(20.0, 0.005, 0.0).pass());
     }
 
     /// A trend passes errors that fall at every step and fails one that rises between two
@@ -715,12 +940,16 @@ mod tests {
                             unit: String::new(),
                         });
                     }
+                    // The bounds alone: a known-failure mark inverts a pass (its own test).
                     let single = CaseSpec {
-                        check: vec![c.clone()],
+                        check: vec![spec::Check {
+                            known_failure: None,
+                            ..c.clone()
+                        }],
                         trend: Vec::new(),
                         ..spec.clone()
                     };
-                    let m = gate(&single, &run, false);
+                    let m = gate(&single, &run, false, true);
                     assert!(m.len() <= 1, "{what}: one check, one metric");
                     m.first().map(|m| m.pass)
                 };

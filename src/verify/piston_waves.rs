@@ -315,15 +315,20 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         axes: ["t (s)".into(), "η (m)".into()],
         series,
     });
-    // The paper's h/Σ = 1.5, reported: with XSPH it loses about 2.5 % of H per wavelength at
-    // d/Σ = 10 and 20 (docs/notes.md, "Wave decay"), which h/Σ = 2 does not.
-    let (gauges, s, xs, wave) = gauge_run(n, &["physics.hdx=1.5".to_string()], ctx);
-    out.add_run(&s);
-    push_worst(
-        &mut out,
-        "h/Σ = 1.5 (the paper's): ",
-        &height_errors(&gauges, &xs, wave),
-    );
+    // Reported beside it: h/Σ = 2 with the renormalised continuity, the variant that keeps the
+    // wave (docs/notes.md, "Wave decay and h/Σ").
+    let sets = [
+        "physics.hdx=2.0".to_string(),
+        "physics.renormalisation.continuity=true".to_string(),
+    ];
+    let (gauges, s, xs, wave) = gauge_run(n, &sets, ctx);
+    let mut errors = height_errors(&gauges, &xs, wave);
+    if !out.add_variant(&s) {
+        errors
+            .iter_mut()
+            .for_each(|e| (e.1, e.2) = (Real::NAN, Real::NAN));
+    }
+    push_worst(&mut out, "h/Σ = 2, renormalised continuity: ", &errors);
     out
 }
 

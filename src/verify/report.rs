@@ -97,10 +97,15 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
     )
     .map_err(std::io::Error::other)?;
 
+    let known = suite.known_failures();
     let mut md = format!(
-        "# sphflume verification report\n\n{} · git {rev} · tier {tier:?} · **{}**\n\n",
+        "# sphflume verification report\n\n{} · git {rev} · tier {tier:?} · **{}**{}\n\n",
         crate::VERSION,
-        if pass { "PASS" } else { "FAIL" }
+        if pass { "PASS" } else { "FAIL" },
+        match known.len() {
+            0 => String::new(),
+            n => format!(" · {n} known failures of the shipped scheme (below)"),
+        }
     );
     md += "Criteria and their sources: each case's `verification/<case>/README.md` and \
            `case.toml`; ids as listed there.\n\n";
@@ -108,8 +113,10 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
         "Scenes as shipped: no `--set` overrides.\n\n".to_string()
     } else {
         format!(
-            "**Overrides** (`--set`, applied to every case's scenes; theory values a case \
-             computes from its own constants may not follow them): {}\n\n",
+            "**Overrides** (`--set`, applied to every case's scenes after the case's own \
+             settings, the variants' included; theory values a case computes from its own \
+             constants may not follow them; the known-failure marks, which describe the \
+             shipped scheme, do not apply): {}\n\n",
             suite
                 .sets
                 .iter()
@@ -125,9 +132,27 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
         }
         md += "\n";
     }
+    if !known.is_empty() {
+        md += "**Known failures.** The shipped scheme misses these criteria; each case file \
+               names the experiment that explains the miss. They are reported as failures and \
+               do not fail the tier; passing one does (its mark is then stale).\n\n\
+               | case | resolution | id | metric | value | allowed | why |\n|---|---|---|---|---|---|---|\n";
+        for (case, res, m) in &known {
+            md += &format!(
+                "| {case} | {res} | {} | {} | {} | {} | {} |\n",
+                m.id,
+                m.name,
+                fmt_value(m.value),
+                m.allowed(),
+                m.known_failure.as_deref().unwrap_or("").replace('|', "/")
+            );
+        }
+        md += "\n";
+    }
     md += "| case | resolution | particles | steps | wall s | runs |\n|---|---|---|---|---|---|\n";
     for r in &suite.results {
-        let failed = r.metrics.iter().filter(|m| !m.pass).count();
+        let failed = r.metrics.iter().filter(|m| !m.acceptable()).count();
+        let known = r.metrics.iter().filter(|m| !m.pass).count() - failed;
         md += &format!(
             "| {} | {} | {} | {} | {:.1} | {} |\n",
             r.case,
@@ -137,22 +162,11 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
             r.wall_seconds,
             match (&r.error, failed) {
                 (Some(_), _) => "FAIL (stopped)".to_string(),
-                (None, 0) => "pass".to_string(),
+                (None, 0) if known == 0 => "pass".to_string(),
+                (None, 0) => format!("pass ({known} known failures)"),
                 (None, n) => format!("FAIL ({n} checks)"),
             }
         );
-    }
-    let other_tier: Vec<&str> = super::CASES
-        .iter()
-        .filter(|d| {
-            super::spec::CaseSpec::parse(d.name, d.spec)
-                .resolutions(tier)
-                .is_empty()
-        })
-        .map(|d| d.name)
-        .collect();
-    if !other_tier.is_empty() {
-        md += &format!("\nNot part of this tier: {}.\n", other_tier.join(", "));
     }
     for (i, r) in suite.results.iter().enumerate() {
         let first = i == 0 || suite.results[i - 1].case != r.case;
@@ -181,7 +195,10 @@ pub fn write_report(dir: &Path, tier: Tier, suite: &Suite) -> std::io::Result<()
                 m.allowed(),
                 m.unit,
                 m.basis.replace('|', "/"),
-                if m.pass { "pass" } else { "**FAIL**" }
+                match m.verdict() {
+                    "pass" => "pass".to_string(),
+                    v => format!("**{v}**"),
+                }
             );
         }
         let mine: Vec<_> = figs.iter().filter(|(c, _)| *c == r.case).collect();

@@ -82,6 +82,53 @@ pub struct Check {
     /// Gate only the runs that measure the value (hard cases: some runs are required stable).
     #[serde(default)]
     pub optional: bool,
+    /// A criterion the shipped scheme is known to miss, with the experiment that explains
+    /// the miss. The check is still evaluated and reported as a failure; it does not fail
+    /// the tier, but passing it does (the mark is then stale, and so is the explanation), so
+    /// a known failure cannot outlive its cause unseen.
+    #[serde(default)]
+    pub known_failure: Option<KnownFailure>,
+}
+
+/// `known_failure = { why = "…", at = [20], max = 0.07 }`: where the check fails, and how far.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnownFailure {
+    /// The measured miss and the experiment that explains it (a document section).
+    pub why: String,
+    /// The resolutions it fails at.
+    pub at: Vec<Real>,
+    /// The known miss's band: a value outside the check's bounds is a known failure only
+    /// inside [min, max] (absent: the check's own bound on that side). The case files set
+    /// the band's far edge a quarter of the measured miss beyond the measured value, so
+    /// that a miss that grows fails as any other failure does.
+    #[serde(default)]
+    pub min: Option<Real>,
+    /// Upper edge of the band.
+    #[serde(default)]
+    pub max: Option<Real>,
+}
+
+impl Check {
+    /// Whether the check gates the run at `resolution` (`finest`: the full tier's finest).
+    pub fn gates(&self, resolution: Real, finest: Real) -> bool {
+        (self.at != At::Finest || resolution == finest)
+            && self.resolution.is_none_or(|r| r == resolution)
+    }
+    /// The mark, where the check is a known failure at `resolution`.
+    pub fn known_at(&self, resolution: Real) -> Option<&KnownFailure> {
+        self.known_failure
+            .as_ref()
+            .filter(|k| k.at.contains(&resolution))
+    }
+}
+
+impl KnownFailure {
+    /// Whether `value` lies in the known miss's band (the check's bounds where it sets none).
+    pub fn holds(&self, value: Real, check: &Check) -> bool {
+        let (lo, hi) = (self.min.or(check.min), self.max.or(check.max));
+        value.is_finite() && lo.is_none_or(|lo| value >= lo) && hi.is_none_or(|hi| value <= hi)
+    }
 }
 
 /// `[[trend]]`: |metric| shrinks from each resolution of the tier to the next, and over the

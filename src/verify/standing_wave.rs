@@ -194,12 +194,14 @@ pub struct ArtificialRun {
 }
 
 /// One standing-wave run: `periods` periods at `ppw` particles per wavelength, viscosity ν,
-/// and optionally Monaghan's artificial viscosity instead of the laminar term.
+/// optionally Monaghan's artificial viscosity instead of the laminar term, and `extra`
+/// settings (a variant of the scheme).
 pub fn run_one(
     ppw: Real,
     periods: Real,
     nu: Real,
     artificial: Option<ArtificialRun>,
+    extra: &[&str],
     ctx: &Ctx,
 ) -> ModeRun {
     const NAME: &str = "verification/standing_wave/scene.toml";
@@ -208,6 +210,7 @@ pub fn run_one(
         format!("fluid.spacing={}", 2.0 * length / ppw),
         format!("fluid.kinematic_viscosity={nu}"),
     ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
     if let Some(a) = artificial {
         sets.push(format!(
             "physics.viscosity={{model=\"artificial\",alpha={},approaching_only={}}}",
@@ -228,22 +231,15 @@ pub fn run_one(
 }
 
 fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
-    // SW-2 with Monaghan's artificial viscosity, ν_art = α h c0/8 in 2D (as in PySPH's
-    // MonaghanSignalViscosityFluids):
-    // α = 0.02 at 50 particles per wavelength (Re = ω/(ν_art k²) ≈ 120 at h/Σ = 2), and α ∝ 1/h
-    // beyond, so that every resolution models the same Re and the error can converge
-    // (Colagrossi et al. 2013 refine at fixed Re).
-    let alpha = 0.02 * ppw / 50.0;
-    let monaghan = ArtificialRun {
-        alpha,
-        approaching_only: true,
-    };
+    // SW-2 with the scheme's own viscous term (the laminar Morris term, which also carries the
+    // flume's eddy viscosity) at Re = ω/(νk²) = 500.
+    let nu_lam = 1.075e-3;
     let ModeRun {
         mut out,
         fit: fv,
         history: hv,
         wave,
-    } = run_one(ppw, 10.0, 1e-6, Some(monaghan), ctx);
+    } = run_one(ppw, 10.0, nu_lam, None, &[], ctx);
     // Every constant of the theory is the scene's as run (the user may `--set` any).
     let Wave {
         length,
@@ -257,70 +253,71 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     } = wave;
     let omega = 2.0 * std::f64::consts::PI / t_lin;
     let u_peak = 2.0 * amp * omega / (k * k * length * depth);
-    let nu_art = alpha * h * c0 / 8.0;
     out.push("kA", k * amp, "—");
-    out.push(
-        "Re = ω/((ν + ν_art)k²)",
-        omega / ((nu + nu_art) * k * k),
-        "—",
-    );
+    out.push("Re = ω/(νk²)", omega / (nu * k * k), "—");
     out.push(
         "SW-1 period error (viscous run)",
         fv.period / t_lin - 1.0,
         "relative",
     );
-    // Monaghan's term acts only on approaching pairs (v_ij·x_ij < 0), which in an oscillating
-    // flow is half of the time with the same distribution of |v_ij·x_ij|: the cycle-averaged
-    // dissipation is half that of the same term on all pairs, whose equivalent viscosity is
-    // αhc0/8 (PySPH's MonaghanSignalViscosityFluids). So γ = (2ν + αhc0/8)k².
-    let g_th = (2.0 * nu + nu_art) * k * k;
+    let g_th = 2.0 * nu * k * k;
     out.push(
-        "SW-2 decay rate γ / ((2ν + αhc0/8)k²) − 1",
+        "SW-2 decay rate γ / 2νk² − 1",
         fv.gamma / g_th - 1.0,
         "relative",
     );
-    out.push("decay rate γ (artificial viscosity)", fv.gamma, "1/s");
-    // The experiment behind the halving: the same term on every pair is a linear viscosity
-    // αhc0/8, whose decay is the usual 2(ν + αhc0/8)k².
-    let all_pairs = ArtificialRun {
-        approaching_only: false,
-        ..monaghan
-    };
-    let ap = run_one(ppw, 10.0, 1e-6, Some(all_pairs), ctx);
-    out.steps += ap.out.steps;
-    out.wall_seconds += ap.out.wall_seconds;
-    // Reported only: a failed variant shows as NaN, not as a failure of the case.
-    let g_all = if ap.out.error.is_some() {
-        Real::NAN
-    } else {
-        ap.fit.gamma
-    };
-    out.push(
-        "artificial term on every pair: γ / (2(ν + αhc0/8)k²) − 1",
-        g_all / (2.0 * (ap.wave.nu + nu_art) * k * k) - 1.0,
-        "relative",
-    );
-    out.push(
-        "approaching pairs only: γ / (2(ν + αhc0/8)k²) − 1",
-        fv.gamma / (2.0 * (nu + nu_art) * k * k) - 1.0,
-        "relative",
-    );
+    out.push("decay rate γ (laminar)", fv.gamma, "1/s");
     out.push(
         "initial mode amplitude / A − 1",
         fv.first_peak / u_peak - 1.0,
         "relative",
     );
-    // The laminar (Morris) term at Re = 500, reported: see the case README.
-    let nu_lam = 1.075e-3;
-    let lam = run_one(ppw, 10.0, nu_lam, None, ctx);
-    out.steps += lam.out.steps;
-    out.wall_seconds += lam.out.wall_seconds;
-    out.error = out.error.or(lam.out.error);
+    // Reported beside it: Monaghan's artificial viscosity, ν_art = α h c0/8 in 2D (as in PySPH's
+    // MonaghanSignalViscosityFluids), α = 0.02 at 50 particles per wavelength and α ∝ 1/h
+    // beyond (the same Re at every resolution, as Colagrossi et al. 2013 refine). His form acts
+    // only on approaching pairs (v_ij·x_ij < 0), half of each cycle of an oscillating flow with
+    // the same distribution of |v_ij·x_ij|, so its cycle-mean dissipation is half that of the
+    // same term on all pairs: γ = (2ν + αhc0/8)k²; the all-pairs run is the experiment.
+    let alpha = 0.02 * ppw / 50.0;
+    let nu_art = alpha * h * c0 / 8.0;
+    let art = |approaching_only| {
+        let a = ArtificialRun {
+            alpha,
+            approaching_only,
+        };
+        run_one(ppw, 10.0, 1e-6, Some(a), &[], ctx)
+    };
+    let (mon, ap) = (art(true), art(false));
+    for r in [&mon, &ap] {
+        out.steps += r.out.steps;
+        out.wall_seconds += r.out.wall_seconds;
+    }
+    // Reported only: a failed variant shows as NaN, not as a failure of the case.
+    let gamma = |r: &ModeRun| {
+        if r.out.error.is_some() {
+            Real::NAN
+        } else {
+            r.fit.gamma
+        }
+    };
+    let nu_small = mon.wave.nu;
     out.push(
-        "laminar ν = 1.075e-3 (Re = 500): γ / 2νk² − 1",
-        lam.fit.gamma / (2.0 * lam.wave.nu * k * k) - 1.0,
+        "artificial viscosity, approaching pairs: γ / ((2ν + αhc0/8)k²) − 1",
+        gamma(&mon) / ((2.0 * nu_small + nu_art) * k * k) - 1.0,
         "relative",
     );
+    out.push(
+        "artificial viscosity, approaching pairs: γ / (2(ν + αhc0/8)k²) − 1",
+        gamma(&mon) / (2.0 * (nu_small + nu_art) * k * k) - 1.0,
+        "relative",
+    );
+    out.push(
+        "artificial viscosity, every pair: γ / (2(ν + αhc0/8)k²) − 1",
+        gamma(&ap) / (2.0 * (ap.wave.nu + nu_art) * k * k) - 1.0,
+        "relative",
+    );
+    let hv_art = mon.history;
+    let g_art = (2.0 * nu_small + nu_art) * k * k;
     let periods = match ctx.tier {
         super::Tier::Quick => 20.0,
         super::Tier::Full => 50.0,
@@ -330,7 +327,7 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
         fit: fi,
         history: hi,
         wave: inv_wave,
-    } = run_one(ppw, periods, 1e-6, None, ctx);
+    } = run_one(ppw, periods, 1e-6, None, &[], ctx);
     out.particles = inv.particles.max(out.particles);
     out.steps += inv.steps;
     out.wall_seconds += inv.wall_seconds;
@@ -371,6 +368,37 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
     };
     let drift = 2.0 * (mean_over(t_end - t_lin, t_end) - mean_over(0.0, t_lin));
     out.push("SW-3 mean-level drift / A", drift / amp, "relative");
+    // Reported beside it: the inviscid wave at h/Σ = 2 with the renormalised continuity
+    // (docs/notes.md, "Wave decay and h/Σ").
+    let var = run_one(
+        ppw,
+        periods,
+        1e-6,
+        None,
+        &["physics.hdx=2.0", "physics.renormalisation.continuity=true"],
+        ctx,
+    );
+    out.steps += var.out.steps;
+    out.wall_seconds += var.out.wall_seconds;
+    let ok = var.out.error.is_none();
+    out.push(
+        "h/Σ = 2, renormalised continuity: period error (inviscid)",
+        if ok {
+            var.fit.period / t_lin - 1.0
+        } else {
+            Real::NAN
+        },
+        "relative",
+    );
+    out.push(
+        "h/Σ = 2, renormalised continuity: amplitude loss per period (inviscid)",
+        if ok {
+            1.0 - (-var.fit.gamma * t_lin).exp()
+        } else {
+            Real::NAN
+        },
+        "relative",
+    );
     let thin = |h: &[(Real, Real, Real)]| -> Vec<(Real, Real)> {
         let step = (h.len() / 3000).max(1);
         h.iter()
@@ -386,15 +414,30 @@ fn run(ppw: Real, ctx: &Ctx) -> CaseRun {
             })
             .collect()
     };
-    out.figures.push(Figure {
-        stem: "mode_viscous".into(),
-        title: format!("Standing wave, artificial viscosity α = {alpha:.3}: mode amplitude (mean u / (2Aω/(k²ℓd)))"),
-        axes: ["t / T".into(), "mode amplitude".into()],
-        series: vec![
-            ("sphflume".into(), thin(&hv), false),
-            ("linear theory, e^(−(2ν + αhc0/8)k²t) cos ωt".into(), theory(g_th, 10.0), false),
-        ],
-    });
+    let mode_figure =
+        |stem: &str, title: String, run: &[(Real, Real, Real)], label: &str, gamma| Figure {
+            stem: stem.into(),
+            title,
+            axes: ["t / T".into(), "mode amplitude".into()],
+            series: vec![
+                ("sphflume".into(), thin(run), false),
+                (label.into(), theory(gamma, 10.0), false),
+            ],
+        };
+    out.figures.push(mode_figure(
+        "mode_viscous",
+        "Standing wave, laminar ν at Re = 500: mode amplitude (mean u / (2Aω/(k²ℓd)))".into(),
+        &hv,
+        "linear theory, e^(−2νk²t) cos ωt",
+        g_th,
+    ));
+    out.figures.push(mode_figure(
+        "mode_artificial",
+        format!("Standing wave, artificial viscosity α = {alpha:.3}: mode amplitude"),
+        &hv_art,
+        "linear theory, e^(−(2ν + αhc0/8)k²t) cos ωt",
+        g_art,
+    ));
     out.figures.push(Figure {
         stem: "mode_inviscid".into(),
         title: "Standing wave, ν = 1e-6: mode amplitude".into(),

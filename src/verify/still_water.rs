@@ -104,8 +104,9 @@ impl FrameSink for StillWaterTracker {
 
 const SCENE: &str = include_str!("../../pipelines/still_water.toml");
 
-/// The case: resolution = 1/Σ (particles per metre) in the 1 m × 0.5 m tank, at h/Σ = 2
-/// (docs/notes.md: the paper's h/Σ = 1.5 has a lattice limit at rest).
+/// The case: resolution = 1/Σ (particles per metre) in the 1 m × 0.5 m tank, with the flume's
+/// scheme, and at h/Σ = 2 beside it (docs/notes.md: a square lattice at h/Σ = 1.5 has a
+/// shear mode at rest).
 pub const CASE: CaseDef = CaseDef {
     name: "still_water",
     spec: case_file!("still_water", "case.toml"),
@@ -115,10 +116,7 @@ pub const CASE: CaseDef = CaseDef {
 
 /// The tank at rest with `extra` settings; the tracker and the simulation's record.
 fn run_one(spacing: Real, extra: &[&str], ctx: &Ctx) -> (StillWaterTracker, super::Sim) {
-    let mut sets = vec![
-        format!("fluid.spacing={spacing}"),
-        "physics.hdx=2.0".to_string(),
-    ];
+    let mut sets = vec![format!("fluid.spacing={spacing}")];
     sets.extend(extra.iter().map(|s| s.to_string()));
     let resolved = ctx.resolve("pipelines/still_water.toml", SCENE, &sets);
     let b = &resolved.scene.fluid.blocks[0];
@@ -139,20 +137,19 @@ fn run_one(spacing: Real, extra: &[&str], ctx: &Ctx) -> (StillWaterTracker, supe
 fn run(spacing_inv: Real, ctx: &Ctx) -> CaseRun {
     let spacing = 1.0 / spacing_inv;
     let (tracker, s) = run_one(spacing, &[], ctx);
-    let mut out = CaseRun::new(spacing_inv, format!("Σ = {spacing} m, h/Σ = 2")).with_sim(&s);
+    let mut out = CaseRun::new(spacing_inv, format!("Σ = {spacing} m")).with_sim(&s);
     tracker.values(&mut out, "");
-    // δ-SPH instead of pressure smoothing: without its hydrostatic correction the diffusion
-    // would act on the hydrostatic density gradient and the tank would creep.
-    let (tracker, s) = run_one(
-        spacing,
-        &[
-            "physics.pressure_smoothing=false",
-            "physics.density_diffusion.delta=0.1",
-        ],
-        ctx,
-    );
-    out.add_run(&s);
-    tracker.values(&mut out, "δ-SPH: ");
+    // Reported beside it: h/Σ = 2, where the square lattice has shear stiffness.
+    let (tracker, s) = run_one(spacing, &["physics.hdx=2.0"], ctx);
+    if out.add_variant(&s) {
+        tracker.values(&mut out, "h/Σ = 2: ");
+    } else {
+        // Reported only: a stopped variant shows as NaN.
+        let mut nan = StillWaterTracker::new(Real::NAN, [Real::NAN; 3]);
+        nan.max_speed = Real::NAN;
+        nan.max_bottom_dev = Real::NAN;
+        nan.values(&mut out, "h/Σ = 2: ");
+    }
     out
 }
 
@@ -175,10 +172,10 @@ mod tests {
         let mut run = CaseRun::new(20.0, "test");
         tr.values(&mut run, "");
         let spec = CaseSpec::parse("still_water", CASE.spec);
-        crate::verify::gate(&spec, &run, false)
+        crate::verify::gate(&spec, &run, false, true)
     }
 
-    /// The failed checks among those the run measured (the δ-SPH run's are absent here).
+    /// The failed checks among those the run measured (the h/Σ = 2 variant's are reported only).
     fn failed(m: &[crate::verify::Metric]) -> Vec<String> {
         m.iter()
             .filter(|m| !m.pass && !m.basis.starts_with("not measured"))

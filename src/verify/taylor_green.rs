@@ -78,9 +78,10 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         );
         (s, tr.rows)
     };
-    // Gated: the scene as given (particle shifting on). Reported: the paper's scheme without it.
+    // Gated: the scene as given (the flume's scheme, no shifting). Reported: with Lind's shifting,
+    // which keeps the particles isotropic where the vortices stretch them (README).
     let (s, rows) = track(None);
-    let (s0, rows0) = track(Some("physics.shifting=false"));
+    let (s0, rows0) = track(Some("physics.shifting={coefficient=2.0}"));
     let mut out = CaseRun::new(n, format!("{n} × {n}")).with_sim(&s);
     out.steps += s0.sim.step;
     out.wall_seconds += s0.wall;
@@ -104,12 +105,12 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
     }
     match &s0.result {
         Ok(_) => out.push(
-            "without shifting: decay rate / (8π²/Re) − 1",
+            "with shifting: decay rate / (8π²/Re) − 1",
             rate(&rows0) / b - 1.0,
             "relative",
         ),
         Err(_) => out.push(
-            "without shifting: decay rate / (8π²/Re) − 1",
+            "with shifting: decay rate / (8π²/Re) − 1",
             Real::NAN,
             "relative (run stopped)",
         ),
@@ -120,12 +121,12 @@ fn run(n: Real, ctx: &Ctx) -> CaseRun {
         axes: ["t (s)".into(), "max |v| (m/s)".into()],
         series: vec![
             (
-                "sphflume (shifting)".into(),
+                "sphflume".into(),
                 rows.iter().map(|r| (r.0, r.1)).collect(),
                 true,
             ),
             (
-                "sphflume without shifting".into(),
+                "sphflume with shifting".into(),
                 rows0.iter().map(|r| (r.0, r.1)).collect(),
                 true,
             ),
@@ -160,8 +161,8 @@ mod tests {
             .collect()
     }
 
-    /// TG-1 reads an exact decay back to rounding, and a decay 22 % fast (the scheme without
-    /// shifting) or 10 % slow fails it; a NaN frame or too few frames give no rate.
+    /// TG-1 reads an exact decay back to rounding, and a decay 22 % fast (the renormalised
+    /// continuity without shifting) or 10 % slow fails it; a NaN frame or too few frames give no rate.
     #[test]
     fn tg1_reads_the_exact_decay_and_fails_a_wrong_one() {
         let b = 8.0 * PI * PI * 0.01;

@@ -136,7 +136,10 @@ fn cases(h5: &Path, scratch: &Path) -> Vec<Case> {
         },
         Case {
             name: "scene: δ-SPH coefficient out of range",
-            input: dam("[physics]", "[physics]\ndensity_diffusion = { delta = 2.0 }"),
+            input: dam(
+                "density_diffusion = { delta = 0.1 }",
+                "density_diffusion = { delta = 2.0 }",
+            ),
             expect: &["bad.toml", "physics.density_diffusion.delta = 2", "0 to 1"],
         },
         Case {

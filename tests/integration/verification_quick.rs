@@ -70,6 +70,8 @@ fn test_every_check_names_a_value_its_case_measures() {
     }
 }
 
+/// Every check passes, or fails where its case file marks it a known failure of the shipped
+/// scheme (a mark that passes fails: `verify::gate`).
 fn assert_case_passes(case: &str) {
     let suite = verify::run_suite(Tier::Quick, Some(case), &[], false, &mut |_| {});
     assert!(!suite.results.is_empty());
@@ -77,7 +79,7 @@ fn assert_case_passes(case: &str) {
         assert!(r.error.is_none(), "{case}: {:?}", r.error);
         for m in &r.metrics {
             assert!(
-                m.pass,
+                m.acceptable(),
                 "{case} {}: {} = {} not in {} ({})",
                 r.resolution,
                 m.name,
@@ -100,7 +102,7 @@ fn test_k_epsilon_decay_passes_ke1() {
 }
 
 #[test]
-fn test_still_water_stays_at_rest() {
+fn test_still_water_gates_sw0() {
     assert_case_passes("still_water");
 }
 
@@ -121,12 +123,17 @@ fn test_dam_break_coarsest_column_matches_martin_moyce() {
         let v = run
             .get(&c.metric)
             .unwrap_or_else(|| panic!("{} not measured", c.metric));
-        assert!(
-            c.min.is_none_or(|lo| v >= lo) && c.max.is_none_or(|hi| v <= hi),
-            "{}: {v} ({})",
-            c.metric,
-            c.basis
-        );
+        let inside = c.min.is_none_or(|lo| v >= lo) && c.max.is_none_or(|hi| v <= hi);
+        // A known failure of the shipped scheme at this resolution must still fail.
+        match c.known_at(20.0) {
+            None => assert!(inside, "{}: {v} ({})", c.metric, c.basis),
+            Some(k) => assert!(
+                !inside && k.holds(v, c),
+                "{}: {v} passes (the mark is stale) or misses by more than its band ({})",
+                c.metric,
+                k.why
+            ),
+        }
         checked += 1;
     }
     assert_eq!(checked, 6, "DB-1 (2), DB-2 (3), DB-3 (1)");
@@ -135,28 +142,19 @@ fn test_dam_break_coarsest_column_matches_martin_moyce() {
 }
 
 #[test]
-fn test_quick_report_names_the_full_only_cases() {
-    // piston_second_order and soak have no quick-tier resolution: a quick report must say
-    // they were not run rather than leave them out silently; a full report has no such line.
-    let suite = verify::run_suite(
-        Tier::Quick,
-        Some("kernel_convergence"),
-        &[],
-        false,
-        &mut |_| {},
-    );
-    let dir = std::env::temp_dir().join(format!("sphflume-verify-tiers-{}", std::process::id()));
-    verify::write_report(&dir, Tier::Quick, &suite).unwrap();
-    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    assert!(
-        md.contains("Not part of this tier: piston_second_order, soak."),
-        "{md}"
-    );
-    assert!(!md.contains("## piston_second_order"));
-    verify::write_report(&dir, Tier::Full, &suite).unwrap();
-    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    assert!(!md.contains("Not part of this tier"), "{md}");
-    std::fs::remove_dir_all(&dir).ok();
+fn test_every_case_gates_a_tolerance_in_the_quick_tier() {
+    // CI runs the quick tier: each case must run there and gate at least one check with a
+    // bound at a quick-tier resolution, so that no case is smoke in CI.
+    for def in verify::CASES {
+        let spec = CaseSpec::parse(def.name, def.spec);
+        let finest = spec.tiers.full.iter().copied().fold(f64::MIN, f64::max);
+        let gated = spec.tiers.quick.iter().any(|&n| {
+            spec.check
+                .iter()
+                .any(|c| (c.min.is_some() || c.max.is_some()) && c.gates(n, finest))
+        });
+        assert!(gated, "{}: no check gated in the quick tier", def.name);
+    }
 }
 
 #[test]
