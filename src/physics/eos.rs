@@ -36,3 +36,20 @@ impl LinearEos {
         self.rho0 + (p - self.p0) * self.inv_c2
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's Eq. 1 by hand: p − p0 = c²(ρ − ρ0) at c = 30 m/s, 1 % over ρ0, with a
+    /// background pressure so that neither term can vanish unseen; ρ(p) is its inverse.
+    #[test]
+    fn linear_state_equation_and_its_inverse() {
+        let eos = LinearEos::new(1000.0, 30.0, 100.0);
+        assert_eq!(eos.pressure(1000.0), 100.0);
+        assert!((eos.pressure(1010.0) - (100.0 + 900.0 * 10.0)).abs() < 1e-9);
+        assert!((eos.pressure(990.0) - (100.0 - 900.0 * 10.0)).abs() < 1e-9);
+        assert!((eos.density(9100.0) - 1010.0).abs() < 1e-12);
+        assert!((eos.density(eos.pressure(1003.7)) - 1003.7).abs() < 1e-9);
+    }
+}

@@ -25,3 +25,22 @@ impl PressureSmoothing {
         self.rho0 * (self.gravity[0] * x[0] + self.gravity[1] * (x[1] - self.reference_level))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// p_h = ρ0 g·(x − (0, z_ref)): 0.3 m below the reference level under g = (0.5, −9.81)
+    /// at x = 1 m, ρ0 (0.5 · 1 + 9.81 · 0.3) = 3443 Pa.
+    #[test]
+    fn hydrostatic_reference_pressure() {
+        let ps = PressureSmoothing {
+            every: 20,
+            rho0: 1000.0,
+            gravity: [0.5, -9.81],
+            reference_level: 0.5,
+        };
+        assert!((ps.hydrostatic([1.0, 0.2]) - 3443.0).abs() < 1e-9);
+        assert!((ps.hydrostatic([0.0, 0.5])).abs() < 1e-12);
+    }
+}
