@@ -146,9 +146,7 @@ impl CaseRun {
     /// Add the steps, wall time and any error of a further run of the same resolution (its
     /// particles are not added: they are the same particles in another setting).
     pub fn add_run(&mut self, s: &Sim) {
-        self.steps += s.sim.step;
-        self.wall_seconds += s.wall;
-        if self.error.is_none() {
+        if !self.add_variant(s) && self.error.is_none() {
             self.error = s.result.clone().err();
         }
     }
